@@ -1,0 +1,128 @@
+// Vehicle dynamics: the compiled Model (constant after construction), the flat state vector
+// and the right-hand side. Nothing here allocates, reads YAML or formats strings.
+//
+// Frames and conventions (derived and tested in tests/test_dynamics.cpp):
+//   W  world, z up; gravity g_W (default [0, 0, -9.81] m/s^2).
+//   B  body, x forward, y left, z up, origin at the centre of mass.
+//   q_WB  body-to-world unit quaternion, stored w first: v_W = R_WB v_B.
+//   Arm i gimbal: R_BPi = R_y(alpha_i) R_x(beta_i); thrust direction
+//     u_i = R_BPi e_z = [sin a cos b, -sin b, cos a cos b]_B.
+//   Each arm carries an upper rotor (spin +u_i, s = +1) and a lower rotor (spin -u_i, s = -1),
+//   both at the gimbal centre p_BAi.
+//
+// Equations of motion (SI):
+//   p_W' = v_W
+//   v_W' = g_W + R_WB f_B / m
+//   q_WB' = 1/2 q_WB (x) [0, w_B]
+//   J w_B' = tau_B - w_B x (J w_B)
+// with the body wrench (everything but gravity, about the centre of mass, in B):
+//   f_B   = sum_ij c_t W_ij^2 u_i
+//   tau_B = sum_i p_BAi x (c_t (W_i1^2 + W_i2^2) u_i)          (lever arms)
+//         - sum_ij s_j c_q W_ij^2 u_i                          (aerodynamic drag reaction)
+//         - sum_ij (h_ij' + w_B x h_ij),  h_ij = I_r s_j W_ij u_i (rotor angular momentum
+//           relative to the body: spin-up reaction and gyroscopic torque of the gimbal turning it)
+// The total angular momentum R_WB (J w_B + sum h_ij) is therefore conserved when the external
+// torques (lever arms and aerodynamic drag) vanish; tests/test_dynamics.cpp checks this.
+//
+// Actuators (8 servos, 8 rotors), each with its own state:
+//   servo, first order:  a' = sat_r((a_cmd - a) / T_s)
+//   servo, second order: a' = v (held at a hard stop at the range ends),
+//                         v' = w_n^2 (a_cmd - a) - 2 zeta w_n v, with |v| <= r_max
+//   rotor:               W' = (W_cmd - W) / T_m
+// With ideal actuators the actuator states are set to the command at every control tick and
+// their derivatives are zero.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+
+#include "morpheus/vehicle.hpp"
+
+namespace morpheus {
+
+constexpr int kNumArms = 4;
+constexpr int kNumRotors = 8;  // rotor 2i = upper of arm i (s = +1), 2i + 1 = lower (s = -1)
+constexpr int kNumServos = 8;  // servo i = alpha of arm i, 4 + i = beta of arm i
+
+// Index of each block in the flat state vector.
+namespace idx {
+constexpr int kP = 0;            // p_W, m
+constexpr int kV = 3;            // v_W, m/s
+constexpr int kQ = 6;            // q_WB (w, x, y, z)
+constexpr int kW = 10;           // w_B, rad/s
+constexpr int kAlpha = 13;       // alpha_1..4, rad
+constexpr int kBeta = 17;        // beta_1..4, rad
+constexpr int kAlphaRate = 21;   // alpha_1..4 rate, rad/s (second-order servos only)
+constexpr int kBetaRate = 25;    // beta_1..4 rate, rad/s
+constexpr int kOmega = 29;       // rotor speeds W_1..8, rad/s (>= 0)
+constexpr int kSize = 37;
+}  // namespace idx
+
+using StateVector = Eigen::Matrix<double, idx::kSize, 1>;
+using Vector4 = Eigen::Matrix<double, 4, 1>;
+using Vector8 = Eigen::Matrix<double, 8, 1>;
+
+// Actuator commands, held between control ticks.
+struct ActuatorCommand {
+  Vector4 alpha = Vector4::Zero();  // rad
+  Vector4 beta = Vector4::Zero();   // rad
+  Vector8 omega = Vector8::Zero();  // rad/s, rotor 2i upper, 2i + 1 lower of arm i
+};
+
+// Body wrench (everything except gravity), in B about the centre of mass, split by source.
+struct BodyWrench {
+  Eigen::Vector3d f_B = Eigen::Vector3d::Zero();           // N
+  Eigen::Vector3d tau_lever_B = Eigen::Vector3d::Zero();   // N m, p_BAi x thrust
+  Eigen::Vector3d tau_drag_B = Eigen::Vector3d::Zero();    // N m, aerodynamic drag reaction
+  Eigen::Vector3d tau_rotor_B = Eigen::Vector3d::Zero();   // N m, -(h' + w x h)
+  Eigen::Vector3d tau_B() const { return tau_lever_B + tau_drag_B + tau_rotor_B; }
+};
+
+// Constant, validated model (structure and parameters). Build once; step many times.
+struct Model {
+  explicit Model(const VehicleParams& params, bool ideal_actuators = false,
+                 const Eigen::Vector3d& gravity_W = Eigen::Vector3d(0, 0, -9.81));
+
+  VehicleParams params;
+  bool ideal_actuators;
+  Eigen::Vector3d g_W;            // m/s^2
+  double mass;                    // kg
+  Eigen::Matrix3d J_B;            // kg m^2
+  Eigen::Matrix3d J_B_inv;        // 1/(kg m^2)
+  std::array<Eigen::Vector3d, 4> p_BA;  // m
+  std::array<double, 8> spin;     // s_j = +1 upper, -1 lower
+};
+
+// Thrust direction of a gimbal at (alpha, beta), in B, and its partial derivatives.
+Eigen::Vector3d thrustDirection(double alpha, double beta);
+Eigen::Vector3d thrustDirectionDAlpha(double alpha, double beta);
+Eigen::Vector3d thrustDirectionDBeta(double alpha, double beta);
+
+// Derivatives of the actuator states only (servo angles/rates, rotor speeds).
+void actuatorDerivatives(const Model& model, const ActuatorCommand& cmd, const double* x, double* xdot);
+
+// The body wrench at state x, given the actuator-state derivatives already in xdot.
+BodyWrench bodyWrench(const Model& model, const double* x, const double* xdot);
+
+// Full right-hand side x' = f(x, u). `wrench_out` (optional) receives the wrench applied.
+void rhs(const Model& model, const ActuatorCommand& cmd, const double* x, double* xdot,
+         BodyWrench* wrench_out = nullptr);
+
+// Per-tick housekeeping: renormalise q_WB; with ideal actuators, set actuator states to cmd.
+void applyTick(const Model& model, const ActuatorCommand& cmd, StateVector& x);
+
+// Initial actuator states equal to the command (no start-up transient).
+void setActuatorsToCommand(const ActuatorCommand& cmd, StateVector& x);
+
+// Rotation body-to-world from the state's quaternion (w first).
+Eigen::Matrix3d rotationWB(const StateVector& x);
+Eigen::Quaterniond quaternionWB(const StateVector& x);
+
+// Per-arm thrust magnitude c_t (W_upper^2 + W_lower^2), N.
+Vector4 armThrusts(const Model& model, const StateVector& x);
+
+// True if every entry is finite.
+bool allFinite(const StateVector& x);
+
+}  // namespace morpheus

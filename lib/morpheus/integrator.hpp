@@ -1,0 +1,62 @@
+// Time integration of the model over one control tick with the command held (zero-order hold).
+//
+// CVODE (SUNDIALS 6.4) is restarted at every tick: CVodeReInit at t_k and a stop time at
+// t_{k+1}, so the integrator never smooths across the jump of the held input. Its counters are
+// zeroed by every reinit, so IntegratorStats accumulates them here. RK4 is a fixed-step
+// reference with `substeps` steps per tick.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "morpheus/dynamics.hpp"
+
+namespace morpheus {
+
+enum class IntegratorMethod { kCvodeAdams, kCvodeBdf, kRk4 };
+
+const char* methodName(IntegratorMethod m);
+
+struct IntegratorConfig {
+  IntegratorMethod method = IntegratorMethod::kCvodeAdams;
+  double rtol = 1e-8;          // CVODE relative tolerance
+  double atol = 1e-8;          // CVODE absolute tolerance (every state component)
+  double max_step = 0.0;       // s, CVODE maximum internal step; 0 = no limit beyond the tick
+  long max_steps = 5000;       // CVODE internal steps allowed per tick
+  int substeps = 10;           // RK4 steps per tick
+};
+
+struct IntegratorStats {
+  long ticks = 0;              // advance() calls
+  long steps = 0;              // internal steps (RK4: substeps)
+  long rhs_evals = 0;          // right-hand-side evaluations, including finite-difference Jacobians
+  long error_test_failures = 0;
+  long nonlinear_failures = 0; // nonlinear-solver convergence failures
+  long jacobian_evals = 0;     // BDF only
+};
+
+class Integrator {
+ public:
+  Integrator(const Model& model, const IntegratorConfig& config);
+  ~Integrator();
+  Integrator(const Integrator&) = delete;
+  Integrator& operator=(const Integrator&) = delete;
+
+  // Integrate x from t0 to t1 with cmd held. Returns false on integrator failure; error()
+  // then describes it (CVODE's flag name and message).
+  bool advance(double t0, double t1, const ActuatorCommand& cmd, StateVector& x);
+
+  const IntegratorStats& stats() const { return stats_; }
+  const std::string& error() const { return error_; }
+  const IntegratorConfig& config() const { return config_; }
+
+ private:
+  struct Cvode;
+  const Model& model_;
+  IntegratorConfig config_;
+  IntegratorStats stats_;
+  std::string error_;
+  std::unique_ptr<Cvode> cvode_;
+};
+
+}  // namespace morpheus

@@ -1,0 +1,77 @@
+// A scenario, read strictly from YAML (see README "Scenario schema").
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "morpheus/dynamics.hpp"
+#include "morpheus/integrator.hpp"
+#include "morpheus/vehicle.hpp"
+
+namespace morpheus {
+
+// Open-loop actuator schedule: commands at given times, sampled at each control tick.
+struct OpenLoopSchedule {
+  enum class Interpolation { kStep, kLinear };
+  struct Point {
+    double t = 0.0;  // s
+    ActuatorCommand cmd;
+  };
+  Interpolation interpolation = Interpolation::kStep;
+  std::vector<Point> points;  // t strictly increasing, points[0].t == 0
+
+  // The command at time t: the last point at or before t (step), or linear between points.
+  // No allocation.
+  ActuatorCommand at(double t) const;
+};
+
+struct InitialState {
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  // m
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();  // m/s
+  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d w_B = Eigen::Vector3d::Zero();  // rad/s, body frame
+};
+
+struct OutputConfig {
+  std::string dir;          // "" = out/<name>
+  double log_rate = 100.0;  // rows per second
+  bool csv = true;
+};
+
+struct Expectation {
+  std::string metric;
+  bool has_max = false, has_min = false;
+  double max = 0.0, min = 0.0;
+};
+
+struct Scenario {
+  std::string file;  // the scenario file it was read from
+  std::string name;
+  std::string description;
+  double duration = 0.0;  // s
+  std::uint64_t seed = 0;
+  VehicleParams vehicle;
+  bool ideal_actuators = false;
+  Eigen::Vector3d gravity_W = Eigen::Vector3d(0.0, 0.0, -9.81);  // m/s^2
+  double control_rate = 1000.0;  // Hz
+  OpenLoopSchedule schedule;
+  InitialState initial;
+  IntegratorConfig integrator;
+  OutputConfig output;
+  std::vector<Expectation> expect;
+
+  long numTicks() const;      // duration * control_rate, exactly an integer
+  long ticksPerLog() const;   // control_rate / log_rate, exactly an integer
+};
+
+// Metrics that `expect` may name, for open-loop scenarios.
+const std::vector<std::string>& openLoopMetricNames();
+
+// Read and validate a scenario. `sets` are "PATH=VALUE" overrides applied to the YAML tree
+// before it is read. Throws InputError (file:line:column) on any problem.
+Scenario loadScenario(const std::string& path, const std::vector<std::string>& sets = {});
+
+}  // namespace morpheus

@@ -1,0 +1,251 @@
+#include "morpheus/simulation.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "morpheus/output.hpp"
+
+namespace morpheus {
+
+StateVector initialState(const Scenario& s) {
+  StateVector x = StateVector::Zero();
+  x.segment<3>(idx::kP) = s.initial.p_W;
+  x.segment<3>(idx::kV) = s.initial.v_W;
+  const Eigen::Quaterniond q = s.initial.q_WB.normalized();
+  x[idx::kQ] = q.w();
+  x[idx::kQ + 1] = q.x();
+  x[idx::kQ + 2] = q.y();
+  x[idx::kQ + 3] = q.z();
+  x.segment<3>(idx::kW) = s.initial.w_B;
+  setActuatorsToCommand(s.schedule.at(0.0), x);
+  return x;
+}
+
+Simulation::Simulation(const Scenario& s)
+    : scenario_(s),
+      model_(s.vehicle, s.ideal_actuators, s.gravity_W),
+      integrator_(model_, s.integrator),
+      dt_(1.0 / s.control_rate),
+      x_(initialState(s)),
+      cmd_(s.schedule.at(0.0)) {}
+
+void Simulation::prepareTick() {
+  cmd_ = scenario_.schedule.at(time());
+  applyTick(model_, cmd_, x_);
+}
+
+bool Simulation::integrateTick() {
+  const double t0 = static_cast<double>(k_) * dt_;
+  const double t1 = static_cast<double>(k_ + 1) * dt_;
+  if (!integrator_.advance(t0, t1, cmd_, x_)) {
+    failure_ = integrator_.error();
+    return false;
+  }
+  ++k_;
+  if (!allFinite(x_)) {
+    failure_ = "non-finite state";
+    return false;
+  }
+  return true;
+}
+
+BodyWrench Simulation::currentWrench() const {
+  StateVector xdot;
+  BodyWrench w;
+  rhs(model_, cmd_, x_.data(), xdot.data(), &w);
+  return w;
+}
+
+std::vector<std::string> csvColumns(const Scenario&) {
+  std::vector<std::string> c = {"t",  "px", "py", "pz", "vx", "vy", "vz", "qw", "qx", "qy",
+                                "qz", "wx", "wy", "wz", "fx", "fy", "fz", "tx", "ty", "tz"};
+  for (int i = 1; i <= 4; ++i) {
+    for (const char* f : {"alpha{}", "beta{}", "omega{}", "alpha{}_cmd", "beta{}_cmd", "omega{}_cmd", "thrust{}",
+                          "omega{}_upper", "omega{}_lower"}) {
+      c.push_back(fmt::format(fmt::runtime(f), i));
+    }
+  }
+  return c;
+}
+
+namespace {
+
+constexpr int kMaxColumns = 64;
+
+struct Metrics {
+  double max_speed = 0.0, max_rate = 0.0;
+  double min_pz = INFINITY, max_pz = -INFINITY;
+  void update(const StateVector& x) {
+    max_speed = std::max(max_speed, x.segment<3>(idx::kV).norm());
+    max_rate = std::max(max_rate, x.segment<3>(idx::kW).norm());
+    min_pz = std::min(min_pz, x[idx::kP + 2]);
+    max_pz = std::max(max_pz, x[idx::kP + 2]);
+  }
+};
+
+int fillRow(const Simulation& sim, double* row) {
+  const StateVector& x = sim.state();
+  const ActuatorCommand& u = sim.command();
+  const BodyWrench w = sim.currentWrench();
+  const Vector4 thrust = armThrusts(sim.model(), x);
+  int n = 0;
+  row[n++] = sim.time();
+  for (int k = 0; k < 13; ++k) row[n++] = x[k];
+  for (int k = 0; k < 3; ++k) row[n++] = w.f_B[k];
+  const Eigen::Vector3d tau = w.tau_B();
+  for (int k = 0; k < 3; ++k) row[n++] = tau[k];
+  for (int i = 0; i < 4; ++i) {
+    const double wu = x[idx::kOmega + 2 * i], wl = x[idx::kOmega + 2 * i + 1];
+    row[n++] = x[idx::kAlpha + i];
+    row[n++] = x[idx::kBeta + i];
+    row[n++] = std::sqrt(0.5 * (wu * wu + wl * wl));  // pair-equivalent speed: thrust = 2 c_t omega^2
+    row[n++] = u.alpha[i];
+    row[n++] = u.beta[i];
+    row[n++] = std::sqrt(0.5 * (u.omega[2 * i] * u.omega[2 * i] + u.omega[2 * i + 1] * u.omega[2 * i + 1]));
+    row[n++] = thrust[i];
+    row[n++] = wu;
+    row[n++] = wl;
+  }
+  return n;
+}
+
+nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+}  // namespace
+
+RunResult runScenario(const Scenario& s, const RunOptions& opt) {
+  using Clock = std::chrono::steady_clock;
+  const auto wall0 = Clock::now();
+  RunResult result;
+  Simulation sim(s);
+  const long n_ticks = s.numTicks();
+  const long every = s.ticksPerLog();
+
+  std::unique_ptr<CsvWriter> csv;
+  if (s.output.csv) csv = std::make_unique<CsvWriter>(opt.out_dir + "/trajectory.csv", csvColumns(s));
+  std::array<double, kMaxColumns> row{};
+
+  Metrics metrics;
+  metrics.update(sim.state());
+  bool failed = false;
+  auto last_progress = wall0;
+  bool progress_shown = false;
+  for (long k = 0;; ++k) {
+    sim.prepareTick();
+    if (csv && k % every == 0) {
+      fillRow(sim, row.data());
+      csv->row(row.data());
+    }
+    if (k == n_ticks) break;
+    if (!sim.integrateTick()) {
+      failed = true;
+      break;
+    }
+    metrics.update(sim.state());
+    if (opt.progress && (k & 255) == 0) {
+      const auto now = Clock::now();
+      if (now - last_progress > std::chrono::milliseconds(500) && now - wall0 > std::chrono::seconds(1)) {
+        last_progress = now;
+        progress_shown = true;
+        const double el = std::chrono::duration<double>(now - wall0).count();
+        std::fprintf(stderr, "\r%s: t = %.2f / %.2f s (%3.0f %%), %.0fx real time   ", s.name.c_str(), sim.time(),
+                     s.duration, 100.0 * sim.time() / s.duration, sim.time() / el);
+      }
+    }
+  }
+  if (progress_shown) std::fprintf(stderr, "\n");
+  result.wall_time = std::chrono::duration<double>(Clock::now() - wall0).count();
+  result.real_time_factor = result.wall_time > 0 ? sim.time() / result.wall_time : 0.0;
+  result.stats = sim.integrator().stats();
+
+  if (csv) csv->finish();
+
+  nlohmann::json j;
+  j["name"] = s.name;
+  j["description"] = s.description;
+  j["scenario_file"] = s.file;
+  j["seed"] = s.seed;
+  j["version"] = MORPHEUS_VERSION;
+  j["status"] = failed ? "failed" : "ok";
+  const StateVector& x = sim.state();
+  if (failed) {
+    result.exit_code = 3;
+    std::string st;
+    for (int k = 0; k < idx::kSize; ++k) st += fmt::format("{}{}", k ? ", " : "", x[k]);
+    const ActuatorCommand& u = sim.command();
+    result.message = fmt::format(
+        "simulation failed at t = {} s (tick {}): {}\n  state [p_W, v_W, q_WB, w_B, alpha, beta, alpha rate, beta "
+        "rate, omega] = [{}]\n  last command: alpha = [{}, {}, {}, {}] rad, beta = [{}, {}, {}, {}] rad",
+        sim.time(), sim.tick(), sim.failure(), st, u.alpha[0], u.alpha[1], u.alpha[2], u.alpha[3], u.beta[0],
+        u.beta[1], u.beta[2], u.beta[3]);
+    j["failure"] = {{"time", sim.time()}, {"check", sim.failure()}, {"message", result.message}};
+  }
+  j["vehicle"] = {{"name", s.vehicle.name},
+                  {"mass", s.vehicle.mass},
+                  {"max_arm_thrust", s.vehicle.maxArmThrust()}};
+  nlohmann::json J = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) J.push_back({s.vehicle.inertia(r, 0), s.vehicle.inertia(r, 1), s.vehicle.inertia(r, 2)});
+  j["vehicle"]["inertia"] = J;
+  nlohmann::json arms = nlohmann::json::array();
+  for (const auto& p : s.vehicle.arm_positions) arms.push_back(vec(p));
+  j["vehicle"]["arm_positions"] = arms;
+  j["gravity"] = vec(s.gravity_W);
+  j["actuators"] = {{"ideal", s.ideal_actuators},
+                    {"servo_response", s.vehicle.servo.response == ServoResponse::kFirstOrder ? "first_order"
+                                                                                              : "second_order"}};
+  j["duration"] = s.duration;
+  j["simulated_time"] = sim.time();
+  j["control_rate"] = s.control_rate;
+  j["log_rate"] = s.output.log_rate;
+  j["csv_rows"] = csv ? csv->rows() : 0;
+  j["wall_time"] = result.wall_time;
+  j["real_time_factor"] = result.real_time_factor;
+  const IntegratorStats& st = result.stats;
+  j["integrator"] = {{"method", methodName(s.integrator.method)},
+                     {"rtol", s.integrator.rtol},
+                     {"atol", s.integrator.atol},
+                     {"max_step", s.integrator.max_step},
+                     {"substeps", s.integrator.substeps},
+                     {"ticks", st.ticks},
+                     {"steps", st.steps},
+                     {"rhs_evals", st.rhs_evals},
+                     {"rhs_evals_per_tick", st.ticks ? double(st.rhs_evals) / double(st.ticks) : 0.0},
+                     {"error_test_failures", st.error_test_failures},
+                     {"nonlinear_failures", st.nonlinear_failures},
+                     {"jacobian_evals", st.jacobian_evals}};
+  const std::map<std::string, double> values = {{"max_speed", metrics.max_speed},
+                                                {"max_rate", metrics.max_rate},
+                                                {"final_px", x[idx::kP]},
+                                                {"final_py", x[idx::kP + 1]},
+                                                {"final_pz", x[idx::kP + 2]},
+                                                {"min_pz", metrics.min_pz},
+                                                {"max_pz", metrics.max_pz}};
+  j["metrics"] = values;
+  nlohmann::json ex = nlohmann::json::array();
+  bool all_pass = true;
+  for (const Expectation& e : s.expect) {
+    const double v = values.at(e.metric);
+    const bool pass = !failed && (!e.has_max || v <= e.max) && (!e.has_min || v >= e.min);
+    all_pass = all_pass && pass;
+    nlohmann::json o = {{"metric", e.metric}, {"value", v}, {"pass", pass}};
+    if (e.has_max) o["max"] = e.max;
+    if (e.has_min) o["min"] = e.min;
+    ex.push_back(o);
+  }
+  j["expectations"] = ex;
+  if (!failed && !all_pass) {
+    result.exit_code = 1;
+    j["status"] = "expectation_failed";
+  }
+  writeFileAtomic(opt.out_dir + "/summary.json", j.dump(2) + "\n");
+  return result;
+}
+
+}  // namespace morpheus

@@ -1,0 +1,68 @@
+// The run loop: control ticks at a fixed rate (zero-order hold), integration between ticks,
+// logging at output.log_rate, metrics, and the output files.
+#pragma once
+
+#include <string>
+
+#include "morpheus/dynamics.hpp"
+#include "morpheus/integrator.hpp"
+#include "morpheus/scenario.hpp"
+
+namespace morpheus {
+
+// Tick-by-tick simulation of a scenario, for the run loop and for tests.
+//   prepareTick(): command for tick k takes effect (ideal actuators snap to it; q renormalised)
+//   integrateTick(): integrate [t_k, t_{k+1}] with the command held; k += 1
+class Simulation {
+ public:
+  explicit Simulation(const Scenario& scenario);
+
+  void prepareTick();
+  bool integrateTick();  // false on integrator failure or non-finite state (see failure())
+
+  long tick() const { return k_; }
+  double time() const { return static_cast<double>(k_) * dt_; }  // never accumulated
+  double dt() const { return dt_; }
+  const Model& model() const { return model_; }
+  const StateVector& state() const { return x_; }
+  StateVector& state() { return x_; }
+  const ActuatorCommand& command() const { return cmd_; }
+  const Integrator& integrator() const { return integrator_; }
+  const std::string& failure() const { return failure_; }
+  // The wrench applied by the dynamics at the current state and command.
+  BodyWrench currentWrench() const;
+
+ private:
+  const Scenario& scenario_;
+  Model model_;
+  Integrator integrator_;
+  double dt_;
+  long k_ = 0;
+  StateVector x_;
+  ActuatorCommand cmd_;
+  std::string failure_;
+};
+
+StateVector initialState(const Scenario& s);
+
+struct RunOptions {
+  std::string out_dir;    // resolved output directory
+  bool progress = false;  // progress line on stderr
+};
+
+struct RunResult {
+  int exit_code = 0;       // 0 ok, 1 an expectation failed, 3 simulation failed
+  std::string message;     // diagnostic for exit code 3
+  double wall_time = 0.0;  // s
+  double real_time_factor = 0.0;
+  IntegratorStats stats;
+};
+
+// Run a loaded scenario and write trajectory.csv and summary.json into options.out_dir
+// (which must exist). Throws OutputError when the files cannot be written.
+RunResult runScenario(const Scenario& scenario, const RunOptions& options);
+
+// The CSV columns written for a scenario (header order).
+std::vector<std::string> csvColumns(const Scenario& scenario);
+
+}  // namespace morpheus

@@ -1,0 +1,15 @@
+add_executable(morpheus_tests
+  test_yaml_reader.cpp
+  test_dynamics.cpp
+  test_actuators.cpp
+  test_integration.cpp
+  test_cli.cpp
+)
+target_compile_options(morpheus_tests PRIVATE ${MORPHEUS_WARNINGS})
+target_link_libraries(morpheus_tests PRIVATE morpheus GTest::gtest_main yaml-cpp)
+target_compile_definitions(morpheus_tests PRIVATE
+  MORPHEUS_SIM_EXE="$<TARGET_FILE:morpheus-sim>"
+  MORPHEUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(morpheus_tests morpheus-sim)
+include(GoogleTest)
+gtest_discover_tests(morpheus_tests DISCOVERY_TIMEOUT 60)
