@@ -1,1 +1,78 @@
+// Two independent integrators agree: CVODE (restarted at every tick with a stop time) against
+// fixed-step RK4 with 100 substeps per tick, on an open-loop manoeuvre whose commands change
+// at every 1 kHz tick.
 #include <gtest/gtest.h>
+
+#include <cstdio>
+#include <random>
+
+#include "test_util.hpp"
+
+using namespace morpheus;
+using morpheus::test::baseScenario;
+using morpheus::test::simulate;
+using morpheus::test::uniformCommand;
+
+namespace {
+
+Scenario manoeuvre(IntegratorMethod method) {
+  Scenario s = baseScenario(4.0);
+  s.integrator.method = method;
+  s.integrator.substeps = 100;
+  s.schedule.interpolation = OpenLoopSchedule::Interpolation::kLinear;  // new command every tick
+  // A flight-like open-loop manoeuvre: every arm tilted alike (a net force, no lever torque),
+  // the collective speed around hover, and a co-axial speed difference that yaws the body.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> ua(-0.15, 0.15), uw(598.0, 615.0), ud(-8.0, 8.0);
+  for (int n = 0; n <= 8; ++n) {
+    ActuatorCommand c;
+    const double a = ua(rng), b = ua(rng), w = uw(rng), d = ud(rng);
+    c.alpha.setConstant(a);
+    c.beta.setConstant(b);
+    for (int j = 0; j < 8; ++j) c.omega[j] = w + (j % 2 == 0 ? d : -d);
+    s.schedule.points.push_back({0.5 * n, c});
+  }
+  s.schedule.points.erase(s.schedule.points.begin());  // drop baseScenario's zero point
+  return s;
+}
+
+}  // namespace
+
+TEST(CvodeVsRk4, OpenLoopManoeuvreAgreesWithinMicrometre) {
+  const auto ref = simulate(manoeuvre(IntegratorMethod::kRk4));
+  ASSERT_TRUE(ref.ok);
+  // The manoeuvre must actually move and turn the vehicle.
+  EXPECT_GT(ref.x.back().segment<3>(idx::kP).norm(), 1.0);
+  EXPECT_GT(ref.x.back().segment<3>(idx::kW).norm(), 0.01);
+  std::printf("manoeuvre: final p_W = [%g, %g, %g] m, |w_B| = %g rad/s\n", ref.x.back()[0], ref.x.back()[1],
+              ref.x.back()[2], ref.x.back().segment<3>(idx::kW).norm());
+  for (IntegratorMethod method : {IntegratorMethod::kCvodeAdams, IntegratorMethod::kCvodeBdf}) {
+    const auto tr = simulate(manoeuvre(method));  // default tolerances
+    ASSERT_TRUE(tr.ok);
+    ASSERT_EQ(tr.x.size(), ref.x.size());
+    double max_dp = 0.0;
+    for (std::size_t k = 0; k < tr.x.size(); ++k) {
+      max_dp = std::max(max_dp, (tr.x[k].segment<3>(idx::kP) - ref.x[k].segment<3>(idx::kP)).norm());
+    }
+    EXPECT_LE(max_dp, 1e-6) << methodName(method);
+    EXPECT_EQ(tr.stats.ticks, 4000);
+    EXPECT_EQ(tr.stats.restarts, 4000);  // the input changes at every tick
+    EXPECT_GT(tr.stats.rhs_evals, tr.stats.ticks);  // statistics accumulate across restarts
+  }
+}
+
+// RK4's global error falls as h^4: halving h cuts the difference to a finer reference ~16x.
+TEST(Rk4, FourthOrderConvergence) {
+  auto run = [](int substeps) {
+    Scenario s = manoeuvre(IntegratorMethod::kRk4);
+    s.duration = 1.0;
+    s.integrator.substeps = substeps;
+    return simulate(s).x.back();
+  };
+  const StateVector fine = run(64);
+  const double e1 = (run(2) - fine).segment<3>(idx::kP).norm();
+  const double e2 = (run(4) - fine).segment<3>(idx::kP).norm();
+  ASSERT_GT(e2, 0.0);
+  EXPECT_GT(e1 / e2, 10.0);
+  EXPECT_LT(e1 / e2, 24.0);
+}

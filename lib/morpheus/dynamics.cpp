@@ -135,9 +135,14 @@ void setActuatorsToCommand(const ActuatorCommand& cmd, StateVector& x) {
   x.segment<8>(idx::kOmega) = cmd.omega;
 }
 
-void applyTick(const Model& m, const ActuatorCommand& cmd, StateVector& x) {
-  x.segment<4>(idx::kQ).normalize();
+void applyTick(const Model& m, const ActuatorCommand& cmd, StateVector& x, bool input_changed) {
+  const double n = x.segment<4>(idx::kQ).norm();
+  if (input_changed || std::abs(n - 1.0) > kQuaternionNormTolerance) x.segment<4>(idx::kQ) /= n;
   if (m.ideal_actuators) setActuatorsToCommand(cmd, x);
+}
+
+bool sameCommand(const ActuatorCommand& a, const ActuatorCommand& b) {
+  return a.alpha == b.alpha && a.beta == b.beta && a.omega == b.omega;
 }
 
 Eigen::Quaterniond quaternionWB(const StateVector& x) {

@@ -109,8 +109,16 @@ BodyWrench bodyWrench(const Model& model, const double* x, const double* xdot);
 void rhs(const Model& model, const ActuatorCommand& cmd, const double* x, double* xdot,
          BodyWrench* wrench_out = nullptr);
 
-// Per-tick housekeeping: renormalise q_WB; with ideal actuators, set actuator states to cmd.
-void applyTick(const Model& model, const ActuatorCommand& cmd, StateVector& x);
+// Per-tick housekeeping: renormalise q_WB, and with ideal actuators set the actuator states to
+// cmd. The quaternion is renormalised at every tick whose input changed (the integrator restarts
+// there anyway) and whenever |q| drifts from 1 by more than kQuaternionNormTolerance; under a held
+// input a drift below that is left alone so that CVODE can keep its history (the RHS rotates with
+// the normalised quaternion, and q' = q (x) [0, w] / 2 is scale-invariant).
+constexpr double kQuaternionNormTolerance = 1e-9;
+void applyTick(const Model& model, const ActuatorCommand& cmd, StateVector& x, bool input_changed);
+
+// Bitwise equality of two commands (an unchanged held input).
+bool sameCommand(const ActuatorCommand& a, const ActuatorCommand& b);
 
 // Initial actuator states equal to the command (no start-up transient).
 void setActuatorsToCommand(const ActuatorCommand& cmd, StateVector& x);

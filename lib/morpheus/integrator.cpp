@@ -36,6 +36,12 @@ struct Integrator::Cvode {
   SUNNonlinearSolver NLS = nullptr;
   const Model* model = nullptr;
   const ActuatorCommand* cmd = nullptr;  // the held input during one advance()
+  ActuatorCommand cmd_last;              // the input held over the last tick
+  double t_last = 0.0;                   // where the last tick ended
+  bool initialized = false;              // CVODE holds a valid history ending at t_last
+  struct Counters {
+    long steps = 0, rhs = 0, etf = 0, ncf = 0, lin_rhs = 0, jac = 0;
+  } base;                                // CVODE's counters at the end of the previous tick
   char last_error[512] = {0};
 
   ~Cvode() {
@@ -122,26 +128,48 @@ bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, State
   }
 
   Cvode& c = *cvode_;
-  c.cmd = &cmd;
   double* y = N_VGetArrayPointer(c.y);
-  for (int k = 0; k < idx::kSize; ++k) y[k] = x[k];
-  int flag = CVodeReInit(c.mem, t0, c.y);
+  // Continue CVODE's history when nothing jumped: same held input (bitwise), the state as CVODE
+  // left it, and t0 where the last tick ended. Otherwise restart (reinit) at t0.
+  bool same_state = c.initialized && t0 == c.t_last;
+  if (same_state) {
+    same_state = sameCommand(cmd, c.cmd_last);
+  }
+  for (int k = 0; same_state && k < idx::kSize; ++k) same_state = y[k] == x[k];
+  c.cmd_last = cmd;
+  c.cmd = &c.cmd_last;
+  int flag = CV_SUCCESS;
+  if (!same_state || !config_.continue_history) {
+    for (int k = 0; k < idx::kSize; ++k) y[k] = x[k];
+    flag = CVodeReInit(c.mem, t0, c.y);
+    c.base = {};
+    ++stats_.restarts;
+    c.initialized = true;
+  }
   if (flag == CV_SUCCESS) flag = CVodeSetStopTime(c.mem, t1);
   sunrealtype t = t0;
   while (flag >= 0 && t < t1) {
     flag = CVode(c.mem, t1, c.y, &t, CV_NORMAL);
   }
-  long v = 0;
-  if (CVodeGetNumSteps(c.mem, &v) == CV_SUCCESS) stats_.steps += v;
-  if (CVodeGetNumRhsEvals(c.mem, &v) == CV_SUCCESS) stats_.rhs_evals += v;
-  if (CVodeGetNumErrTestFails(c.mem, &v) == CV_SUCCESS) stats_.error_test_failures += v;
-  if (CVodeGetNumNonlinSolvConvFails(c.mem, &v) == CV_SUCCESS) stats_.nonlinear_failures += v;
+  c.t_last = t1;
+  // CVODE's counters run since the last reinit: add what this tick added.
+  Cvode::Counters now;
+  CVodeGetNumSteps(c.mem, &now.steps);
+  CVodeGetNumRhsEvals(c.mem, &now.rhs);
+  CVodeGetNumErrTestFails(c.mem, &now.etf);
+  CVodeGetNumNonlinSolvConvFails(c.mem, &now.ncf);
   if (config_.method == IntegratorMethod::kCvodeBdf) {
-    if (CVodeGetNumLinRhsEvals(c.mem, &v) == CV_SUCCESS) stats_.rhs_evals += v;
-    if (CVodeGetNumJacEvals(c.mem, &v) == CV_SUCCESS) stats_.jacobian_evals += v;
+    CVodeGetNumLinRhsEvals(c.mem, &now.lin_rhs);
+    CVodeGetNumJacEvals(c.mem, &now.jac);
   }
-  c.cmd = nullptr;
+  stats_.steps += now.steps - c.base.steps;
+  stats_.rhs_evals += (now.rhs - c.base.rhs) + (now.lin_rhs - c.base.lin_rhs);
+  stats_.error_test_failures += now.etf - c.base.etf;
+  stats_.nonlinear_failures += now.ncf - c.base.ncf;
+  stats_.jacobian_evals += now.jac - c.base.jac;
+  c.base = now;
   if (flag < 0) {
+    c.initialized = false;
     char* name = CVodeGetReturnFlagName(flag);  // malloc'd by SUNDIALS
     error_ = std::string("CVODE failed: ") + (name ? name : "?") + ": " + c.last_error;
     std::free(name);

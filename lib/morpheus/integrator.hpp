@@ -1,8 +1,10 @@
 // Time integration of the model over one control tick with the command held (zero-order hold).
 //
-// CVODE (SUNDIALS 6.4) is restarted at every tick: CVodeReInit at t_k and a stop time at
-// t_{k+1}, so the integrator never smooths across the jump of the held input. Its counters are
-// zeroed by every reinit, so IntegratorStats accumulates them here. RK4 is a fixed-step
+// CVODE (SUNDIALS 6.4) is restarted at every tick whose held input differs from the last one:
+// CVodeReInit at t_k and a stop time at t_{k+1}, so the integrator never smooths across the jump
+// of the held input. When the input and the state are unchanged at a tick, there is no jump and
+// CVODE continues its history with the new stop time (exact same solution, no order-1 restart).
+// Its counters are zeroed by every reinit, so IntegratorStats accumulates the per-tick increments. RK4 is a fixed-step
 // reference with `substeps` steps per tick.
 #pragma once
 
@@ -19,11 +21,14 @@ const char* methodName(IntegratorMethod m);
 
 struct IntegratorConfig {
   IntegratorMethod method = IntegratorMethod::kCvodeAdams;
-  double rtol = 1e-8;          // CVODE relative tolerance
-  double atol = 1e-8;          // CVODE absolute tolerance (every state component)
+  double rtol = 1e-9;          // CVODE relative tolerance
+  double atol = 1e-9;          // CVODE absolute tolerance (every state component)
   double max_step = 0.0;       // s, CVODE maximum internal step; 0 = no limit beyond the tick
   long max_steps = 5000;       // CVODE internal steps allowed per tick
   int substeps = 10;           // RK4 steps per tick
+  // Keep CVODE's history across a tick boundary when the held input did not change and the
+  // state was not modified; false restarts at every tick.
+  bool continue_history = true;
 };
 
 struct IntegratorStats {
@@ -33,6 +38,7 @@ struct IntegratorStats {
   long error_test_failures = 0;
   long nonlinear_failures = 0; // nonlinear-solver convergence failures
   long jacobian_evals = 0;     // BDF only
+  long restarts = 0;           // CVODE reinitialisations (input or state changed at a tick)
 };
 
 class Integrator {

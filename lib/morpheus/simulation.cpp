@@ -37,8 +37,10 @@ Simulation::Simulation(const Scenario& s)
       cmd_(s.schedule.at(0.0)) {}
 
 void Simulation::prepareTick() {
-  cmd_ = scenario_.schedule.at(time());
-  applyTick(model_, cmd_, x_);
+  const ActuatorCommand next = scenario_.schedule.at(time());
+  const bool changed = k_ == 0 || !sameCommand(next, cmd_);
+  cmd_ = next;
+  applyTick(model_, cmd_, x_, changed);
 }
 
 bool Simulation::integrateTick() {
@@ -213,7 +215,9 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
                      {"atol", s.integrator.atol},
                      {"max_step", s.integrator.max_step},
                      {"substeps", s.integrator.substeps},
+                     {"continue_history", s.integrator.continue_history},
                      {"ticks", st.ticks},
+                     {"restarts", st.restarts},
                      {"steps", st.steps},
                      {"rhs_evals", st.rhs_evals},
                      {"rhs_evals_per_tick", st.ticks ? double(st.rhs_evals) / double(st.ticks) : 0.0},
