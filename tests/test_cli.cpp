@@ -1,1 +1,377 @@
+// End-to-end tests of the morpheus-sim command line: exit codes, error messages with
+// FILE:LINE:COL positions, and the files a run writes (or, on bad input, does not write).
+//
+// The malformed-input corpus lives in tests/malformed/*.yaml (vehicle files they reference in
+// tests/malformed/vehicles/). Each corpus file begins with two comment lines:
+//   # expect: <fragment the error message must contain>
+//   # at: <path relative to tests/malformed>:LINE:COL [| <alternative>:LINE:COL ...]
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kExe = MORPHEUS_SIM_EXE;
+const fs::path kSourceDir = MORPHEUS_SOURCE_DIR;
+const fs::path kMalformedDir = kSourceDir / "tests" / "malformed";
+const fs::path kScenarioDir = kSourceDir / "scenarios";
+const fs::path kHover = kScenarioDir / "open_loop_hover.yaml";
+
+// A fresh directory under /tmp, removed with everything in it at scope exit.
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = "/tmp/morpheus_cli_XXXXXX";
+    if (mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    path_ = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+std::string shellQuote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) {
+    if (c == '\'') {
+      q += "'\\''";
+    } else {
+      q += c;
+    }
+  }
+  return q + "'";
+}
+
+std::string readFile(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct CliResult {
+  int code = -1;       // exit status, or -1 if the process did not exit normally
+  std::string output;  // stdout and stderr together
+};
+
+// Run morpheus-sim with `args`, capturing stdout+stderr in a file inside `tmp`.
+CliResult runSim(const std::vector<std::string>& args, const TempDir& tmp) {
+  const fs::path log = tmp.path() / "cli_output.txt";
+  std::string cmd = shellQuote(kExe);
+  for (const auto& a : args) cmd += " " + shellQuote(a);
+  cmd += " >" + shellQuote(log.string()) + " 2>&1 </dev/null";
+  const int status = std::system(cmd.c_str());
+  CliResult r;
+  if (status != -1 && WIFEXITED(status)) r.code = WEXITSTATUS(status);
+  r.output = readFile(log);
+  std::error_code ec;
+  fs::remove(log, ec);
+  return r;
+}
+
+bool contains(const std::string& haystack, const std::string& needle) {
+  return haystack.find(needle) != std::string::npos;
+}
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+std::vector<std::string> split(const std::string& s, const std::string& sep) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t pos = s.find(sep, start);
+    parts.push_back(s.substr(start, pos == std::string::npos ? std::string::npos : pos - start));
+    if (pos == std::string::npos) break;
+    start = pos + sep.size();
+  }
+  return parts;
+}
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) out.push_back(line);
+  return out;
+}
+
+// The value of the comment "# KEY: VALUE" among the leading comment lines, or "".
+std::string headerValue(const fs::path& file, const std::string& key) {
+  const std::string prefix = "# " + key + ":";
+  for (const auto& line : lines(readFile(file))) {
+    if (line.rfind("#", 0) != 0) break;
+    if (line.rfind(prefix, 0) == 0) return trim(line.substr(prefix.size()));
+  }
+  return "";
+}
+
+std::vector<fs::path> yamlFilesIn(const fs::path& dir) {
+  std::vector<fs::path> files;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (entry.is_regular_file() && entry.path().extension() == ".yaml") files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+bool hasPartialFile(const fs::path& dir) {
+  std::error_code ec;
+  for (const auto& entry : fs::recursive_directory_iterator(dir, ec)) {
+    if (contains(entry.path().filename().string(), ".partial")) return true;
+  }
+  return false;
+}
+
+const std::regex kPositionRe(R"(\.yaml:[0-9]+:[0-9]+:)");
+
+// ---- malformed corpus --------------------------------------------------------------------
+
+TEST(CliMalformedCorpus, HasAtLeastTwentyAnnotatedFiles) {
+  const auto files = yamlFilesIn(kMalformedDir);
+  EXPECT_GE(files.size(), 20u) << "in " << kMalformedDir;
+  for (const auto& f : files) {
+    const std::vector<std::string> head = lines(readFile(f));
+    ASSERT_FALSE(head.empty()) << f;
+    EXPECT_EQ(head[0].rfind("# expect: ", 0), 0u) << f << ": the first line must be '# expect: <fragment>'";
+    EXPECT_FALSE(headerValue(f, "expect").empty()) << f;
+    EXPECT_FALSE(headerValue(f, "at").empty()) << f << ": needs a '# at: FILE:LINE:COL' line";
+  }
+}
+
+class CliMalformed : public ::testing::TestWithParam<fs::path> {};
+
+TEST_P(CliMalformed, RejectedWithPositionAndNothingWritten) {
+  const fs::path file = GetParam();
+  const std::string expect = headerValue(file, "expect");
+  const std::string at = headerValue(file, "at");
+  ASSERT_FALSE(expect.empty()) << file << " has no '# expect:' line";
+  ASSERT_FALSE(at.empty()) << file << " has no '# at:' line";
+
+  TempDir tmp;
+  const fs::path out = tmp.path() / "x";
+  const CliResult r = runSim({file.string(), "--out", out.string(), "--quiet"}, tmp);
+  SCOPED_TRACE("morpheus-sim " + file.string() + " said: " + r.output);
+
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.output, "error: ")) << "no 'error: ' prefix";
+  EXPECT_FALSE(contains(r.output, "internal error")) << "an internal error instead of an input error";
+  EXPECT_TRUE(contains(r.output, expect)) << "expected the fragment: " << expect;
+  EXPECT_TRUE(std::regex_search(r.output, kPositionRe)) << "no FILE.yaml:LINE:COL: position";
+
+  // The position must be the defect's: one of the '# at:' alternatives, as a full path suffix.
+  bool at_ok = false;
+  for (const std::string& alt : split(at, "|")) {
+    if (contains(r.output, "/" + trim(alt) + ":")) at_ok = true;
+  }
+  EXPECT_TRUE(at_ok) << "expected the position " << at;
+
+  EXPECT_FALSE(fs::exists(out)) << "bad input must not create the output directory " << out;
+
+  // `validate` rejects the file the same way.
+  const CliResult v = runSim({"validate", file.string()}, tmp);
+  EXPECT_EQ(v.code, 2) << v.output;
+  EXPECT_TRUE(contains(v.output, expect)) << v.output;
+}
+
+std::string corpusTestName(const ::testing::TestParamInfo<fs::path>& info) {
+  std::string name = info.param.stem().string();
+  for (char& c : name) {
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  }
+  return name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Cli, CliMalformed, ::testing::ValuesIn(yamlFilesIn(kMalformedDir)), corpusTestName);
+GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(CliMalformed);
+
+// ---- valid scenarios and normal runs -------------------------------------------------------
+
+TEST(CliValidate, EveryShippedScenarioIsValid) {
+  const auto files = yamlFilesIn(kScenarioDir);
+  ASSERT_FALSE(files.empty()) << "no scenarios in " << kScenarioDir;
+  TempDir tmp;
+  for (const auto& f : files) {
+    const CliResult r = runSim({"validate", f.string()}, tmp);
+    EXPECT_EQ(r.code, 0) << f << ": " << r.output;
+    EXPECT_TRUE(contains(r.output, ": ok")) << f << ": " << r.output;
+  }
+}
+
+TEST(CliRun, OpenLoopHoverWritesTrajectoryAndSummary) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "hover";
+  const CliResult r = runSim({kHover.string(), "--out", out.string(), "--quiet"}, tmp);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_FALSE(contains(r.output, "error")) << r.output;
+
+  const fs::path csv = out / "trajectory.csv";
+  const fs::path summary = out / "summary.json";
+  ASSERT_TRUE(fs::is_regular_file(csv));
+  ASSERT_TRUE(fs::is_regular_file(summary));
+  EXPECT_FALSE(hasPartialFile(out)) << "a .partial file was left in " << out;
+
+  const std::vector<std::string> rows = lines(readFile(csv));
+  ASSERT_GE(rows.size(), 2u) << "trajectory.csv has no data rows";
+  const std::vector<std::string> header = split(rows[0], ",");
+  const std::vector<std::string> state = {"t",  "px", "py", "pz", "vx", "vy", "vz", "qw", "qx", "qy",
+                                          "qz", "wx", "wy", "wz", "fx", "fy", "fz", "tx", "ty", "tz"};
+  ASSERT_GE(header.size(), state.size());
+  for (std::size_t i = 0; i < state.size(); ++i) EXPECT_EQ(header[i], state[i]) << "column " << i;
+  for (int arm = 1; arm <= 4; ++arm) {
+    for (const char* f : {"alpha", "beta", "omega", "thrust"}) {
+      const std::string col = f + std::to_string(arm);
+      EXPECT_NE(std::find(header.begin(), header.end(), col), header.end()) << "no per-arm column " << col;
+    }
+  }
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    ASSERT_EQ(split(rows[i], ",").size(), header.size()) << "row " << i << ": " << rows[i];
+  }
+  // 5 s logged at 100 Hz: t = 0, 0.01, ..., 5.
+  EXPECT_EQ(rows.size() - 1, 501u);
+
+  const std::string json = readFile(summary);
+  EXPECT_TRUE(std::regex_search(json, std::regex(R"("status"\s*:\s*"ok")"))) << json;
+  EXPECT_TRUE(std::regex_search(json, std::regex(R"("csv_rows"\s*:\s*501\b)"))) << json;
+}
+
+TEST(CliRun, SetIntegratorMethodRk4) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "rk4";
+  const CliResult r =
+      runSim({kHover.string(), "--out", out.string(), "--quiet", "--set", "integrator.method=rk4"}, tmp);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string json = readFile(out / "summary.json");
+  EXPECT_TRUE(std::regex_search(json, std::regex(R"("method"\s*:\s*"rk4")"))) << json;
+  EXPECT_TRUE(std::regex_search(json, std::regex(R"("status"\s*:\s*"ok")"))) << json;
+  EXPECT_FALSE(hasPartialFile(out));
+}
+
+TEST(CliRun, FailedExpectationExitsOne) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "expect";
+  const CliResult r =
+      runSim({kHover.string(), "--out", out.string(), "--quiet", "--set", "expect.max_speed.max=0.0001"}, tmp);
+  EXPECT_EQ(r.code, 1) << r.output;
+  const std::string json = readFile(out / "summary.json");
+  EXPECT_FALSE(std::regex_search(json, std::regex(R"("status"\s*:\s*"ok")"))) << json;
+  EXPECT_TRUE(std::regex_search(json, std::regex(R"("pass"\s*:\s*false)"))) << json;
+}
+
+// ---- command-line errors ------------------------------------------------------------------
+
+TEST(CliSet, WrongTypeNamesTheSetArgument) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "x";
+  const CliResult r = runSim({kHover.string(), "--out", out.string(), "--quiet", "--set", "duration=abc"}, tmp);
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "--set duration=abc")) << r.output;
+  EXPECT_TRUE(contains(r.output, "expected a finite number")) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(CliSet, UnknownKeyIsRejected) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "x";
+  const CliResult r = runSim({kHover.string(), "--out", out.string(), "--quiet", "--set", "controller.kp=1"}, tmp);
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "--set controller.kp=1")) << r.output;
+  EXPECT_TRUE(contains(r.output, "did you mean") || contains(r.output, "unknown key")) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(CliSet, MisspelledKeyGetsASuggestion) {
+  TempDir tmp;
+  const CliResult r = runSim({"validate", kHover.string(), "--set", "integrator.rtoll=1e-6"}, tmp);
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "did you mean 'rtol'")) << r.output;
+}
+
+TEST(CliSet, ValidateAcceptsAGoodOverride) {
+  TempDir tmp;
+  const CliResult r = runSim({"validate", kHover.string(), "--set", "duration=2"}, tmp);
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "2 s")) << r.output;
+}
+
+// Cross-field vehicle checks (speed_min < speed_max, servo ranges within +-pi) on a value that
+// came from --set must name the --set argument, like every other --set error.
+TEST(CliSet, VehicleRangeErrorFromOverrideNamesTheSetArgument) {
+  TempDir tmp;
+  for (const std::string arg : {"vehicle.rotor.speed_min=2000", "vehicle.servo.alpha_max=4"}) {
+    const CliResult r = runSim({"validate", kHover.string(), "--set", arg}, tmp);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_TRUE(contains(r.output, "--set " + arg)) << "the message should name '--set " << arg << "': " << r.output;
+  }
+}
+
+// A scenario without a `vehicle` key uses the built-in vehicle; --set vehicle.KEY overrides it.
+TEST(CliSet, VehicleOverrideWithoutVehicleKey) {
+  TempDir tmp;
+  const fs::path scenario = tmp.path() / "no_vehicle.yaml";
+  std::ofstream(scenario) << "name: no_vehicle\n"
+                             "duration: 0.1\n"
+                             "controller:\n"
+                             "  type: open_loop\n"
+                             "  schedule:\n"
+                             "    - {t: 0.0, alpha: [0, 0, 0, 0], beta: [0, 0, 0, 0], omega: [600, 600, 600, 600]}\n";
+  const CliResult plain = runSim({"validate", scenario.string()}, tmp);
+  EXPECT_EQ(plain.code, 0) << plain.output;
+  const CliResult r = runSim({"validate", scenario.string(), "--set", "vehicle.mass=2"}, tmp);
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "vehicle mass 2 kg")) << r.output;
+}
+
+TEST(CliErrors, MissingScenarioFileExitsTwo) {
+  TempDir tmp;
+  const fs::path missing = tmp.path() / "no_such_scenario.yaml";
+  const fs::path out = tmp.path() / "x";
+  const CliResult r = runSim({missing.string(), "--out", out.string(), "--quiet"}, tmp);
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, missing.string())) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  const CliResult v = runSim({"validate", missing.string()}, tmp);
+  EXPECT_EQ(v.code, 2) << v.output;
+}
+
+TEST(CliErrors, NoScenarioArgumentExitsTwo) {
+  TempDir tmp;
+  const CliResult r = runSim({}, tmp);
+  EXPECT_EQ(r.code, 2) << r.output;
+}
+
+TEST(CliHelp, HelpExitsZero) {
+  TempDir tmp;
+  const CliResult r = runSim({"--help"}, tmp);
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "morpheus-sim")) << r.output;
+  EXPECT_TRUE(contains(r.output, "--set")) << r.output;
+  const CliResult v = runSim({"validate", "--help"}, tmp);
+  EXPECT_EQ(v.code, 0) << v.output;
+}
+
+}  // namespace

@@ -126,17 +126,13 @@ void readVehicle(MapReader& top, const fs::path& scenario_dir, Scenario& s) {
   YAML::Node n = top.get("vehicle");
   if (!n) return;  // built-in defaults
   const YamlSource& src = top.source();
-  YAML::Node file_node;
-  if (n.IsScalar()) {
-    file_node = n;
-  } else if (!n.IsMap()) {
+  if (!n.IsScalar() && !n.IsMap()) {
     failAt(n, "vehicle", src, "expected a vehicle file path or a map of vehicle keys (optionally with 'file')");
   }
   std::unique_ptr<MapReader> inline_reader;
-  if (n.IsMap()) {
-    inline_reader = std::make_unique<MapReader>(n, "vehicle", src);
-    file_node = inline_reader->get("file");
-  }
+  if (n.IsMap()) inline_reader = std::make_unique<MapReader>(n, "vehicle", src);
+  // (yaml-cpp: assigning an absent node to an existing Node throws, so pick the node in one go.)
+  const YAML::Node file_node = n.IsScalar() ? n : inline_reader->get("file");
   if (file_node) {
     const std::string rel = readString(file_node, "vehicle.file", src);
     const fs::path vpath = fs::path(rel).is_absolute() ? fs::path(rel) : scenario_dir / rel;
@@ -414,7 +410,8 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& s
   }
   if (s.output.log_rate > s.control_rate * (1 + kIntegerTol) || !isIntegerRatio(s.control_rate, s.output.log_rate)) {
     const YAML::Node out = root["output"];
-    failAt(out ? out : root, "output.log_rate", src,
+    const YAML::Node at = out && out.IsMap() && out["log_rate"] ? out["log_rate"] : out ? out : root;
+    failAt(at, "output.log_rate", src,
            "the log rate must divide the control rate (" + std::to_string(s.control_rate) + " Hz) a whole number of times");
   }
   return s;

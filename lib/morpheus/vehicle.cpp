@@ -73,7 +73,10 @@ void applyVehicleYaml(MapReader& r, VehicleParams& p) {
     applyRotorModelYaml(rr, p.rotor);
     rr.finish();
     if (!(p.rotor.speed_min < p.rotor.speed_max)) {
-      failAt(n, rr.path(), src, "speed_min must be below speed_max");
+      const char* key = n["speed_min"] ? "speed_min" : n["speed_max"] ? "speed_max" : nullptr;
+      failAt(key ? n[key] : n, key ? rr.childPath(key) : rr.path(),
+             src, "expected speed_min < speed_max, got speed_min = " + std::to_string(p.rotor.speed_min) +
+                      " rad/s, speed_max = " + std::to_string(p.rotor.speed_max) + " rad/s");
     }
   }
   if (YAML::Node n = r.get("servo")) {
@@ -85,9 +88,25 @@ void applyVehicleYaml(MapReader& r, VehicleParams& p) {
     sr.positive("rate_max", p.servo.rate_max);
     applyServoModelYaml(sr, p.servo);
     sr.finish();
-    if (!(p.servo.alpha_min < p.servo.alpha_max) || !(p.servo.beta_min < p.servo.beta_max)) {
-      failAt(n, sr.path(), src, "servo angle ranges must satisfy alpha_min < alpha_max and beta_min < beta_max");
-    }
+    // Report each range problem at the key that was given here.
+    auto rangeCheck = [&](const char* lo_key, const char* hi_key, double lo, double hi, double limit,
+                          const char* limit_text) {
+      const char* key = n[hi_key] ? hi_key : n[lo_key] ? lo_key : nullptr;
+      const YAML::Node at = key ? n[key] : n;
+      const std::string path = key ? sr.childPath(key) : sr.path();
+      if (!(lo < hi)) {
+        failAt(at, path, src, std::string("expected ") + lo_key + " < " + hi_key + ", got " + std::to_string(lo) +
+                                  " >= " + std::to_string(hi) + " rad");
+      }
+      if (lo < -limit - 1e-12 || hi > limit + 1e-12) {
+        const char* bad = hi > limit + 1e-12 ? hi_key : lo_key;
+        failAt(n[bad] ? n[bad] : n, n[bad] ? sr.childPath(bad) : sr.path(), src,
+               std::string("the servo range must lie within ") + limit_text + " rad, got [" + std::to_string(lo) +
+                   ", " + std::to_string(hi) + "]");
+      }
+    };
+    rangeCheck("alpha_min", "alpha_max", p.servo.alpha_min, p.servo.alpha_max, M_PI, "[-pi, pi]");
+    rangeCheck("beta_min", "beta_max", p.servo.beta_min, p.servo.beta_max, M_PI / 2, "[-pi/2, pi/2]");
   }
 }
 

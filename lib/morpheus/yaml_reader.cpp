@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -13,6 +14,10 @@
 namespace morpheus {
 
 YAML::Node loadYamlFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) {
+    throw InputError(path + ": not a regular file; expected a YAML file");
+  }
   std::ifstream in(path);
   if (!in) {
     throw InputError(path + ": cannot open file (" + std::strerror(errno) + ")");

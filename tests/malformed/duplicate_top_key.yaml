@@ -1,0 +1,9 @@
+# expect: 'duration': duplicate key
+# at: duplicate_top_key.yaml:9:1
+name: m
+duration: 1.0
+controller:
+  type: open_loop
+  schedule:
+    - {t: 0.0, alpha: [0, 0, 0, 0], beta: [0, 0, 0, 0], omega: [600, 600, 600, 600]}
+duration: 2.0

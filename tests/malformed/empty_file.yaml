@@ -1,0 +1,2 @@
+# expect: the file is empty
+# at: empty_file.yaml:1:1

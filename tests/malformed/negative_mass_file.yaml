@@ -1,0 +1,9 @@
+# expect: 'mass': expected a number > 0, got -3.0
+# at: vehicles/negative_mass.yaml:3:7
+name: m
+duration: 1.0
+vehicle: vehicles/negative_mass.yaml
+controller:
+  type: open_loop
+  schedule:
+    - {t: 0.0, alpha: [0, 0, 0, 0], beta: [0, 0, 0, 0], omega: [600, 600, 600, 600]}

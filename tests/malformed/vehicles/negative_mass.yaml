@@ -1,0 +1,4 @@
+# expect: 'mass': expected a number > 0, got -3.0   (used by ../negative_mass_file.yaml)
+name: v
+mass: -3.0
+inertia: [0.056, 0.056, 0.108]
