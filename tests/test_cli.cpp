@@ -375,3 +375,26 @@ TEST(CliHelp, HelpExitsZero) {
 }
 
 }  // namespace
+
+// Numerical failure: CVODE allowed one internal step per tick cannot reach the tick's end. The
+// run stops with exit 3 and a diagnostic; trajectory.csv keeps the rows up to the failure (valid
+// CSV), and summary.json says the run failed and why.
+TEST(CliRun, IntegratorFailureExitsThreeAndKeepsWhatWasLogged) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "fail";
+  const CliResult r = runSim({kHover.string(), "--out", out.string(), "--quiet", "--set", "integrator.max_steps=1",
+                              "--set", "integrator.continue_history=false"},
+                             tmp);
+  ASSERT_EQ(r.code, 3) << r.output;
+  EXPECT_TRUE(contains(r.output, "simulation failed at t = ")) << r.output;
+  EXPECT_TRUE(contains(r.output, "CV_TOO_MUCH_WORK")) << r.output;
+  EXPECT_TRUE(contains(r.output, "last command")) << r.output;
+  const std::vector<std::string> rows = lines(readFile(out / "trajectory.csv"));
+  ASSERT_GE(rows.size(), 2u);  // the header and the row at t = 0
+  const std::size_t ncol = split(rows[0], ",").size();
+  for (std::size_t i = 1; i < rows.size(); ++i) EXPECT_EQ(split(rows[i], ",").size(), ncol) << rows[i];
+  const std::string json = readFile(out / "summary.json");
+  EXPECT_TRUE(std::regex_search(json, std::regex(R"("status"\s*:\s*"failed")"))) << json;
+  EXPECT_TRUE(contains(json, "CV_TOO_MUCH_WORK")) << json;
+  EXPECT_FALSE(hasPartialFile(out));
+}

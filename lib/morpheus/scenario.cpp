@@ -403,6 +403,12 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& s
   top.finish();
 
   // Cross-checks of timing.
+  if (s.control_rate > 1e6) {
+    failAt(root["controller"]["rate"], "controller.rate", src, "expected a control rate in (0, 1e6] Hz");
+  }
+  if (s.duration * s.control_rate > 1e11) {
+    failAt(root["duration"], "duration", src, "the run would take more than 1e11 control ticks");
+  }
   if (!isIntegerRatio(s.duration, 1.0 / s.control_rate)) {
     failAt(root["duration"], "duration", src,
            "the duration must be a whole number of control periods (controller.rate = " +

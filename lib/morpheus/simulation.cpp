@@ -184,9 +184,11 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     const ActuatorCommand& u = sim.command();
     result.message = fmt::format(
         "simulation failed at t = {} s (tick {}): {}\n  state [p_W, v_W, q_WB, w_B, alpha, beta, alpha rate, beta "
-        "rate, omega] = [{}]\n  last command: alpha = [{}, {}, {}, {}] rad, beta = [{}, {}, {}, {}] rad",
+        "rate, omega] = [{}]\n  last command: alpha = [{}, {}, {}, {}] rad, beta = [{}, {}, {}, {}] rad, "
+        "omega = [{}, {}, {}, {}, {}, {}, {}, {}] rad/s",
         sim.time(), sim.tick(), sim.failure(), st, u.alpha[0], u.alpha[1], u.alpha[2], u.alpha[3], u.beta[0],
-        u.beta[1], u.beta[2], u.beta[3]);
+        u.beta[1], u.beta[2], u.beta[3], u.omega[0], u.omega[1], u.omega[2], u.omega[3], u.omega[4], u.omega[5],
+        u.omega[6], u.omega[7]);
     j["failure"] = {{"time", sim.time()}, {"check", sim.failure()}, {"message", result.message}};
   }
   j["vehicle"] = {{"name", s.vehicle.name},
