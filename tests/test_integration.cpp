@@ -59,6 +59,35 @@ TEST(CvodeVsRk4, OpenLoopManoeuvreAgreesWithinMicrometre) {
     EXPECT_EQ(tr.stats.restarts, 4000);  // the input changes at every tick
     EXPECT_GT(tr.stats.rhs_evals, tr.stats.ticks);  // statistics accumulate across restarts
   }
+  // CVODE's own first-step estimate at every restart (reuse_initial_step off) meets it too.
+  Scenario plain = manoeuvre(IntegratorMethod::kCvodeAdams);
+  plain.integrator.reuse_initial_step = false;
+  const auto tr = simulate(plain);
+  ASSERT_TRUE(tr.ok);
+  double max_dp = 0.0;
+  for (std::size_t k = 0; k < tr.x.size(); ++k) {
+    max_dp = std::max(max_dp, (tr.x[k].segment<3>(idx::kP) - ref.x[k].segment<3>(idx::kP)).norm());
+  }
+  EXPECT_LE(max_dp, 1e-6) << "reuse_initial_step = false";
+}
+
+// Keeping CVODE's history across ticks with an unchanged input gives the same trajectory as
+// restarting at every tick (to integration tolerance), with far fewer RHS evaluations.
+TEST(CvodeHistory, ContinuingEqualsRestartingUnderHeldInput) {
+  Scenario s = baseScenario(3.0);
+  s.schedule.points.front().cmd = uniformCommand(0.05, -0.04, 610.0);
+  s.initial.w_B = Eigen::Vector3d(0.2, -0.1, 0.3);
+  Scenario r = s;
+  r.integrator.continue_history = false;
+  const auto a = simulate(s), b = simulate(r);
+  ASSERT_TRUE(a.ok && b.ok);
+  double max_dp = 0.0;
+  for (std::size_t k = 0; k < a.x.size(); ++k) {
+    max_dp = std::max(max_dp, (a.x[k].segment<3>(idx::kP) - b.x[k].segment<3>(idx::kP)).norm());
+  }
+  EXPECT_LT(max_dp, 1e-6);
+  EXPECT_LT(a.stats.restarts, b.stats.restarts / 10);
+  EXPECT_LT(a.stats.rhs_evals, b.stats.rhs_evals);
 }
 
 // RK4's global error falls as h^4: halving h cuts the difference to a finer reference ~16x.

@@ -7,6 +7,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
@@ -38,6 +39,7 @@ struct Integrator::Cvode {
   const ActuatorCommand* cmd = nullptr;  // the held input during one advance()
   ActuatorCommand cmd_last;              // the input held over the last tick
   double t_last = 0.0;                   // where the last tick ended
+  double h0_last = 0.0;                  // first step taken after the last restart, s
   bool initialized = false;              // CVODE holds a valid history ending at t_last
   struct Counters {
     long steps = 0, rhs = 0, etf = 0, ncf = 0, lin_rhs = 0, jac = 0;
@@ -142,6 +144,12 @@ bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, State
   if (!same_state || !config_.continue_history) {
     for (int k = 0; k < idx::kSize; ++k) y[k] = x[k];
     flag = CVodeReInit(c.mem, t0, c.y);
+    // CVODE's own first-step estimate (cvHin) costs several RHS evaluations and norms at every
+    // restart; the first step that the previous restart actually took is a good guess, and the
+    // error test still guards it.
+    if (flag == CV_SUCCESS && config_.reuse_initial_step && c.h0_last > 0.0) {
+      flag = CVodeSetInitStep(c.mem, std::min(c.h0_last, t1 - t0));
+    }
     c.base = {};
     ++stats_.restarts;
     c.initialized = true;
@@ -152,6 +160,10 @@ bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, State
     flag = CVode(c.mem, t1, c.y, &t, CV_NORMAL);
   }
   c.t_last = t1;
+  if (flag >= 0 && config_.reuse_initial_step) {
+    sunrealtype h0 = 0.0;
+    if (CVodeGetActualInitStep(c.mem, &h0) == CV_SUCCESS && h0 > 0.0) c.h0_last = h0;
+  }
   // CVODE's counters run since the last reinit: add what this tick added.
   Cvode::Counters now;
   CVodeGetNumSteps(c.mem, &now.steps);

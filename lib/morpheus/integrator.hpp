@@ -29,6 +29,9 @@ struct IntegratorConfig {
   // Keep CVODE's history across a tick boundary when the held input did not change and the
   // state was not modified; false restarts at every tick.
   bool continue_history = true;
+  // Start each restart with the first step the previous restart took instead of CVODE's
+  // estimate (saves its step-size search; the error test still applies).
+  bool reuse_initial_step = true;
 };
 
 struct IntegratorStats {

@@ -218,6 +218,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
                      {"max_step", s.integrator.max_step},
                      {"substeps", s.integrator.substeps},
                      {"continue_history", s.integrator.continue_history},
+                     {"reuse_initial_step", s.integrator.reuse_initial_step},
                      {"ticks", st.ticks},
                      {"restarts", st.restarts},
                      {"steps", st.steps},
