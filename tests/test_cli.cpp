@@ -398,3 +398,22 @@ TEST(CliRun, IntegratorFailureExitsThreeAndKeepsWhatWasLogged) {
   EXPECT_TRUE(contains(json, "CV_TOO_MUCH_WORK")) << json;
   EXPECT_FALSE(hasPartialFile(out));
 }
+
+// An error inside a sequence given by --set names the --set argument, not a position in the file.
+TEST(CliSet, ErrorInsideAnOverriddenSequenceNamesTheSetArgument) {
+  TempDir tmp;
+  const CliResult r = runSim({"validate", kHover.string(), "--set", "controller.schedule=[1,2]"}, tmp);
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "--set controller.schedule=[1,2]")) << r.output;
+  EXPECT_FALSE(contains(r.output, "open_loop_hover.yaml:")) << r.output;
+}
+
+// A log interval longer than the run (or an absurd one) is bad input, not a one-row CSV.
+TEST(CliSet, LogRateBelowOneOverDurationIsRejected) {
+  TempDir tmp;
+  for (const char* v : {"output.log_rate=1e-300", "output.log_rate=0.1"}) {
+    const CliResult r = runSim({"validate", kHover.string(), "--set", v}, tmp);
+    EXPECT_EQ(r.code, 2) << v << ": " << r.output;
+    EXPECT_TRUE(contains(r.output, "log_rate >= 1 / duration")) << r.output;
+  }
+}

@@ -147,6 +147,8 @@ bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, State
     // CVODE's own first-step estimate (cvHin) costs several RHS evaluations and norms at every
     // restart; the first step that the previous restart actually took is a good guess, and the
     // error test still guards it.
+    // Known limit: the reused step never grows again (it is the first restart's estimate unless
+    // CVODE had to cut it); CVODE still grows the steps within the tick.
     if (flag == CV_SUCCESS && config_.reuse_initial_step && c.h0_last > 0.0) {
       flag = CVodeSetInitStep(c.mem, std::min(c.h0_last, t1 - t0));
     }

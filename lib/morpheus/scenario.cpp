@@ -415,11 +415,14 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& s
            "the duration must be a whole number of control periods (controller.rate = " +
                std::to_string(s.control_rate) + " Hz)");
   }
-  if (s.output.log_rate > s.control_rate * (1 + kIntegerTol) || !isIntegerRatio(s.control_rate, s.output.log_rate)) {
+  if (s.output.log_rate > s.control_rate * (1 + kIntegerTol) || s.output.log_rate * s.duration < 1.0 - kIntegerTol ||
+      !isIntegerRatio(s.control_rate, s.output.log_rate)) {
     const YAML::Node out = root["output"];
     const YAML::Node at = out && out.IsMap() && out["log_rate"] ? out["log_rate"] : out ? out : root;
     failAt(at, "output.log_rate", src,
-           "the log rate must divide the control rate (" + std::to_string(s.control_rate) + " Hz) a whole number of times");
+           "the log rate must divide the control rate (" + std::to_string(s.control_rate) +
+               " Hz) a whole number of times and give at least one interval within the duration (log_rate >= 1 / "
+               "duration)");
   }
   return s;
 }

@@ -44,7 +44,7 @@ std::string locate(const YAML::Node& node, const std::string& path, const YamlSo
   // A --set override of this path or of one of its parents.
   for (const auto& [p, arg] : src.overrides) {
     if (path == p || (path.size() > p.size() && path.compare(0, p.size(), p) == 0 &&
-                      path[p.size()] == '.')) {
+                      (path[p.size()] == '.' || path[p.size()] == '['))) {
       return "command line (" + arg + ")";
     }
   }
