@@ -1,7 +1,6 @@
 #include "morpheus/simulation.hpp"
 
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <array>
 #include <chrono>

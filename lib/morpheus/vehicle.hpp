@@ -8,13 +8,8 @@
 #include <array>
 #include <string>
 
-namespace YAML {
-class Node;
-}
-
 namespace morpheus {
 
-struct YamlSource;
 class MapReader;
 
 enum class ServoResponse { kFirstOrder, kSecondOrder };
