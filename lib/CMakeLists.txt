@@ -6,6 +6,9 @@ add_library(morpheus
   morpheus/scenario.cpp
   morpheus/simulation.cpp
   morpheus/output.cpp
+  morpheus/controller.cpp
+  morpheus/allocation.cpp
+  morpheus/trajectory.cpp
 )
 target_include_directories(morpheus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(morpheus PRIVATE ${MORPHEUS_WARNINGS})

@@ -180,31 +180,16 @@ void readEnvironment(MapReader& top, Scenario& s) {
   r.finish();
 }
 
+Eigen::Matrix3d readAttitude(MapReader& r);
+
 void readInitial(MapReader& top, Scenario& s) {
   YAML::Node n = top.get("initial_state");
   if (!n) return;
-  const YamlSource& src = top.source();
-  MapReader r(n, "initial_state", src);
+  MapReader r(n, "initial_state", top.source());
   r.vec3("position", s.initial.p_W);
   r.vec3("velocity", s.initial.v_W);
   r.vec3("angular_velocity", s.initial.w_B);
-  YAML::Node qn = r.get("quaternion");
-  YAML::Node en = r.get("rpy");
-  if (qn && en) failAt(n, r.path(), src, "give either 'quaternion' or 'rpy', not both");
-  if (qn) {
-    const Eigen::Vector4d q = readVector(qn, r.childPath("quaternion"), src, 4);
-    if (std::abs(q.norm() - 1.0) > 1e-6) {
-      failAt(qn, r.childPath("quaternion"), src,
-             "expected a unit quaternion [w, x, y, z] (norm within 1e-6 of 1), got norm " + std::to_string(q.norm()));
-    }
-    s.initial.q_WB = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
-  }
-  if (en) {
-    const Eigen::Vector3d rpy = readVec3(en, r.childPath("rpy"), src);
-    s.initial.q_WB = Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) *
-                     Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
-                     Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX());
-  }
+  s.initial.q_WB = Eigen::Quaterniond(readAttitude(r));
   r.finish();
 }
 
@@ -240,12 +225,136 @@ void readCommandFields(MapReader& r, const Scenario& s, ActuatorCommand& cmd, bo
   }
 }
 
+Eigen::Vector3d readGain(const YAML::Node& n, const std::string& path, const YamlSource& src) {
+  Eigen::Vector3d g;
+  if (n.IsScalar()) {
+    g.setConstant(readPositive(n, path, src));
+  } else {
+    g = readVec3(n, path, src);
+    for (int i = 0; i < 3; ++i) {
+      if (!(g[i] > 0.0)) failAt(n[i], path + "[" + std::to_string(i) + "]", src, "expected a gain > 0");
+    }
+  }
+  return g;
+}
+
+Eigen::Matrix3d readAttitude(MapReader& r) {
+  YAML::Node qn = r.get("quaternion");
+  YAML::Node en = r.get("rpy");
+  const YamlSource& src = r.source();
+  if (qn && en) failAt(r.node(), r.path(), src, "give either 'quaternion' or 'rpy', not both");
+  if (qn) {
+    const Eigen::Vector4d q = readVector(qn, r.childPath("quaternion"), src, 4);
+    if (std::abs(q.norm() - 1.0) > 1e-6) {
+      failAt(qn, r.childPath("quaternion"), src,
+             "expected a unit quaternion [w, x, y, z] (norm within 1e-6 of 1), got norm " + std::to_string(q.norm()));
+    }
+    return Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+  }
+  if (en) {
+    const Eigen::Vector3d rpy = readVec3(en, r.childPath("rpy"), src);
+    return (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
+            Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
+        .toRotationMatrix();
+  }
+  return Eigen::Matrix3d::Identity();
+}
+
+void readGeometric(MapReader& r, Scenario& s) {
+  const YamlSource& src = r.source();
+  s.mode = Scenario::ControlMode::kGeometric;
+  if (YAML::Node g = r.get("gains")) {
+    MapReader gr(g, r.childPath("gains"), src);
+    if (YAML::Node n = gr.get("kp")) s.gains.kp = readGain(n, gr.childPath("kp"), src);
+    if (YAML::Node n = gr.get("kv")) s.gains.kv = readGain(n, gr.childPath("kv"), src);
+    if (YAML::Node n = gr.get("kR")) s.gains.kR = readGain(n, gr.childPath("kR"), src);
+    if (YAML::Node n = gr.get("kw")) s.gains.kw = readGain(n, gr.childPath("kw"), src);
+    gr.finish();
+  }
+}
+
+void readAllocator(MapReader& top, Scenario& s) {
+  YAML::Node n = top.get("allocator");
+  if (!n) return;
+  const YamlSource& src = top.source();
+  if (s.mode != Scenario::ControlMode::kGeometric) {
+    failAt(n, "allocator", src, "the allocator applies to controller.type: geometric only");
+  }
+  MapReader r(n, "allocator", src);
+  r.boolean("closed_form", s.allocator.use_closed_form);
+  if (YAML::Node m = r.get("saturation")) {
+    s.allocator.saturation = readChoice(m, r.childPath("saturation"), src, {"keep_torque", "scale_wrench"}) ==
+                                     "keep_torque"
+                                 ? SaturationStrategy::kKeepTorque
+                                 : SaturationStrategy::kScaleWrench;
+  }
+  if (YAML::Node g = r.get("gimbal_lock")) {
+    MapReader gr(g, r.childPath("gimbal_lock"), src);
+    gr.boolean("hybrid", s.allocator.gimbal_lock_hybrid);
+    gr.positive("blend_start", s.allocator.blend_start);
+    gr.positive("blend_full", s.allocator.blend_full);
+    gr.positive("penalty", s.allocator.lock_penalty);
+    gr.finish();
+    if (!(s.allocator.blend_start < s.allocator.blend_full) || s.allocator.blend_full > M_PI / 2) {
+      failAt(g, gr.path(), src, "expected 0 < blend_start < blend_full <= pi/2 rad");
+    }
+  }
+  r.finish();
+}
+
+void readTrajectory(MapReader& top, Scenario& s) {
+  YAML::Node n = top.get("trajectory");
+  const YamlSource& src = top.source();
+  if (s.mode != Scenario::ControlMode::kGeometric) {
+    if (n) failAt(n, "trajectory", src, "a trajectory needs controller.type: geometric");
+    return;
+  }
+  if (!n) failAt(top.node(), "", src, "missing required key 'trajectory' (controller.type: geometric)");
+  MapReader r(n, "trajectory", src);
+  const std::string type = readChoice(r.require("type"), r.childPath("type"), src, {"setpoints", "poses", "constant_rate"});
+  s.trajectory.type = type == "setpoints" ? Trajectory::Type::kSetpoints
+                      : type == "poses"   ? Trajectory::Type::kPoses
+                                          : Trajectory::Type::kConstantRate;
+  YAML::Node pts = r.require("points");
+  const std::string ppath = r.childPath("points");
+  if (!pts.IsSequence() || pts.size() == 0) failAt(pts, ppath, src, "expected a non-empty sequence of {t, position, rpy|quaternion}");
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    MapReader pr(pts[i], ppath + "[" + std::to_string(i) + "]", src);
+    Pose p;
+    p.t = readNonNegative(pr.require("t"), pr.childPath("t"), src);
+    if (i > 0 && !(p.t > s.trajectory.poses.back().t)) {
+      failAt(pts[i]["t"], pr.childPath("t"), src, "times must increase strictly from point to point");
+    }
+    p.p_W = readVec3(pr.require("position"), pr.childPath("position"), src);
+    p.R_WD = readAttitude(pr);
+    pr.finish();
+    s.trajectory.poses.push_back(p);
+  }
+  if (s.trajectory.type == Trajectory::Type::kConstantRate) {
+    s.trajectory.rate_D = readVec3(r.require("rate"), r.childPath("rate"), src);
+    if (pts.size() != 1) failAt(pts, ppath, src, "constant_rate takes exactly one point (the start pose)");
+  } else {
+    r.allow("rate");
+    if (r.get("rate")) failAt(r.get("rate"), r.childPath("rate"), src, "'rate' applies to type: constant_rate only");
+  }
+  r.finish();
+}
+
 void readController(MapReader& top, Scenario& s) {
   const YamlSource& src = top.source();
   YAML::Node n = top.require("controller");
   MapReader r(n, "controller", src);
-  readChoice(r.require("type"), r.childPath("type"), src, {"open_loop"});
+  const std::string type = readChoice(r.require("type"), r.childPath("type"), src, {"open_loop", "geometric"});
   r.positive("rate", s.control_rate);
+  if (type == "geometric") {
+    readGeometric(r, s);
+    for (const char* k : {"interpolation", "schedule"}) {
+      if (YAML::Node x = r.get(k)) failAt(x, r.childPath(k), src, "applies to controller.type: open_loop only");
+    }
+    r.finish();
+    return;
+  }
+  if (YAML::Node g = r.get("gains")) failAt(g, r.childPath("gains"), src, "applies to controller.type: geometric only");
   if (YAML::Node in = r.get("interpolation")) {
     s.schedule.interpolation = readChoice(in, r.childPath("interpolation"), src, {"step", "linear"}) == "step"
                                    ? OpenLoopSchedule::Interpolation::kStep
@@ -323,10 +432,19 @@ void readExpect(MapReader& top, Scenario& s) {
   if (!n) return;
   const YamlSource& src = top.source();
   MapReader r(n, "expect", src);
-  const auto& names = openLoopMetricNames();
+  std::vector<std::string> names = openLoopMetricNames();
+  if (s.mode == Scenario::ControlMode::kGeometric) {
+    names.insert(names.end(), closedLoopMetricNames().begin(), closedLoopMetricNames().end());
+  }
   for (auto it = n.begin(); it != n.end(); ++it) {
     const std::string metric = it->first.Scalar();
-    if (std::find(names.begin(), names.end(), metric) == names.end()) continue;  // finish() reports it
+    if (std::find(names.begin(), names.end(), metric) == names.end()) {
+      const auto& cl = closedLoopMetricNames();
+      if (std::find(cl.begin(), cl.end(), metric) != cl.end()) {
+        failAt(it->first, r.childPath(metric), src, "this metric needs controller.type: geometric");
+      }
+      continue;  // finish() reports it
+    }
     Expectation e;
     e.metric = metric;
     MapReader er(r.get(metric), r.childPath(metric), src);
@@ -359,6 +477,13 @@ bool validName(const std::string& name) {
 const std::vector<std::string>& openLoopMetricNames() {
   static const std::vector<std::string> names = {"max_speed", "max_rate", "final_px", "final_py",
                                                  "final_pz",  "min_pz",   "max_pz"};
+  return names;
+}
+
+const std::vector<std::string>& closedLoopMetricNames() {
+  static const std::vector<std::string> names = {"max_psi",  "max_theta",   "rms_ep",       "max_ep",
+                                                 "final_ep", "final_psi",   "final_theta",  "max_residual",
+                                                 "saturated_fraction"};
   return names;
 }
 
@@ -398,6 +523,9 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& s
   readEnvironment(top, s);
   readInitial(top, s);
   readController(top, s);
+  readAllocator(top, s);
+  s.allocator.control_period = 1.0 / s.control_rate;
+  readTrajectory(top, s);
   readIntegrator(top, s);
   readOutput(top, s);
   readExpect(top, s);

@@ -7,7 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "morpheus/allocation.hpp"
+#include "morpheus/controller.hpp"
 #include "morpheus/dynamics.hpp"
+#include "morpheus/trajectory.hpp"
 #include "morpheus/integrator.hpp"
 #include "morpheus/vehicle.hpp"
 
@@ -57,7 +60,12 @@ struct Scenario {
   bool ideal_actuators = false;
   Eigen::Vector3d gravity_W = Eigen::Vector3d(0.0, 0.0, -9.81);  // m/s^2
   double control_rate = 1000.0;  // Hz
-  OpenLoopSchedule schedule;
+  enum class ControlMode { kOpenLoop, kGeometric };
+  ControlMode mode = ControlMode::kOpenLoop;
+  OpenLoopSchedule schedule;     // open_loop
+  ControllerGains gains;         // geometric
+  AllocatorConfig allocator;     // geometric
+  Trajectory trajectory;         // geometric
   InitialState initial;
   IntegratorConfig integrator;
   OutputConfig output;
@@ -67,8 +75,9 @@ struct Scenario {
   long ticksPerLog() const;   // control_rate / log_rate, exactly an integer
 };
 
-// Metrics that `expect` may name, for open-loop scenarios.
+// Metrics that `expect` may name: every run, and closed-loop runs only.
 const std::vector<std::string>& openLoopMetricNames();
+const std::vector<std::string>& closedLoopMetricNames();
 
 // Read and validate a scenario. `sets` are "PATH=VALUE" overrides applied to the YAML tree
 // before it is read. Throws InputError (file:line:column) on any problem.

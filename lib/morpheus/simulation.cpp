@@ -23,7 +23,7 @@ StateVector initialState(const Scenario& s) {
   x[idx::kQ + 2] = q.y();
   x[idx::kQ + 3] = q.z();
   x.segment<3>(idx::kW) = s.initial.w_B;
-  setActuatorsToCommand(s.schedule.at(0.0), x);
+  if (s.mode == Scenario::ControlMode::kOpenLoop) setActuatorsToCommand(s.schedule.at(0.0), x);
   return x;
 }
 
@@ -33,9 +33,34 @@ Simulation::Simulation(const Scenario& s)
       integrator_(model_, s.integrator),
       dt_(1.0 / s.control_rate),
       x_(initialState(s)),
-      cmd_(s.schedule.at(0.0)) {}
+      cmd_(s.mode == Scenario::ControlMode::kOpenLoop ? s.schedule.at(0.0) : ActuatorCommand{}) {
+  if (s.mode == Scenario::ControlMode::kGeometric) {
+    allocator_.emplace(model_, s.allocator);
+    // The actuators start at the command for the initial state (no start-up transient).
+    closedLoopCommand();
+    setActuatorsToCommand(cmd_, x_);
+    closedLoopCommand();
+    setActuatorsToCommand(cmd_, x_);
+  }
+}
+
+void Simulation::closedLoopCommand() {
+  desired_ = scenario_.trajectory.at(time());
+  wrench_cmd_ = geometricControl(model_, scenario_.gains, x_, desired_, &errors_);
+  Vector6 w;
+  w << wrench_cmd_.f_B, wrench_cmd_.tau_B;
+  alloc_ = allocator_->allocate(w, x_, have_command_ ? &cmd_ : nullptr);
+  have_command_ = true;
+  cmd_ = alloc_.cmd;
+}
 
 void Simulation::prepareTick() {
+  if (allocator_) {
+    x_.segment<4>(idx::kQ).normalize();  // the command changes at every tick in closed loop
+    closedLoopCommand();
+    applyTick(model_, cmd_, x_, true);
+    return;
+  }
   const ActuatorCommand next = scenario_.schedule.at(time());
   const bool changed = k_ == 0 || !sameCommand(next, cmd_);
   cmd_ = next;
@@ -64,9 +89,15 @@ BodyWrench Simulation::currentWrench() const {
   return w;
 }
 
-std::vector<std::string> csvColumns(const Scenario&) {
+std::vector<std::string> csvColumns(const Scenario& s) {
   std::vector<std::string> c = {"t",  "px", "py", "pz", "vx", "vy", "vz", "qw", "qx", "qy",
                                 "qz", "wx", "wy", "wz", "fx", "fy", "fz", "tx", "ty", "tz"};
+  if (s.mode == Scenario::ControlMode::kGeometric) {
+    for (const char* k : {"px_d", "py_d", "pz_d", "qw_d", "qx_d", "qy_d", "qz_d", "ep", "psi", "theta", "fx_cmd",
+                          "fy_cmd", "fz_cmd", "tx_cmd", "ty_cmd", "tz_cmd", "residual", "saturated", "lock_blend"}) {
+      c.push_back(k);
+    }
+  }
   for (int i = 1; i <= 4; ++i) {
     for (const char* f : {"alpha{}", "beta{}", "omega{}", "alpha{}_cmd", "beta{}_cmd", "omega{}_cmd", "thrust{}",
                           "omega{}_upper", "omega{}_lower"}) {
@@ -78,11 +109,25 @@ std::vector<std::string> csvColumns(const Scenario&) {
 
 namespace {
 
-constexpr int kMaxColumns = 64;
+constexpr int kMaxColumns = 96;
 
 struct Metrics {
   double max_speed = 0.0, max_rate = 0.0;
   double min_pz = INFINITY, max_pz = -INFINITY;
+  // closed loop, sampled at the control ticks
+  double max_psi = 0.0, max_theta = 0.0, max_ep = 0.0, sum_ep2 = 0.0, max_residual = 0.0;
+  long ticks = 0, saturated = 0;
+  void updateClosedLoop(const Simulation& sim) {
+    const TrackingErrors& e = sim.errors();
+    const double ep = e.e_p.norm();
+    max_psi = std::max(max_psi, e.psi);
+    max_theta = std::max(max_theta, e.theta);
+    max_ep = std::max(max_ep, ep);
+    sum_ep2 += ep * ep;
+    max_residual = std::max(max_residual, sim.allocation().residual);
+    saturated += sim.allocation().saturated ? 1 : 0;
+    ++ticks;
+  }
   void update(const StateVector& x) {
     max_speed = std::max(max_speed, x.segment<3>(idx::kV).norm());
     max_rate = std::max(max_rate, x.segment<3>(idx::kW).norm());
@@ -102,6 +147,24 @@ int fillRow(const Simulation& sim, double* row) {
   for (int k = 0; k < 3; ++k) row[n++] = w.f_B[k];
   const Eigen::Vector3d tau = w.tau_B();
   for (int k = 0; k < 3; ++k) row[n++] = tau[k];
+  if (sim.closedLoop()) {
+    const DesiredState& d = sim.desired();
+    const Eigen::Quaterniond qd(d.R_WD);
+    for (int k = 0; k < 3; ++k) row[n++] = d.p_W[k];
+    row[n++] = qd.w();
+    row[n++] = qd.x();
+    row[n++] = qd.y();
+    row[n++] = qd.z();
+    const TrackingErrors& e = sim.errors();
+    row[n++] = e.e_p.norm();
+    row[n++] = e.psi;
+    row[n++] = e.theta;
+    for (int k = 0; k < 3; ++k) row[n++] = sim.wrenchCommand().f_B[k];
+    for (int k = 0; k < 3; ++k) row[n++] = sim.wrenchCommand().tau_B[k];
+    row[n++] = sim.allocation().residual;
+    row[n++] = sim.allocation().saturated ? 1.0 : 0.0;
+    row[n++] = sim.allocation().lock_blend;
+  }
   for (int i = 0; i < 4; ++i) {
     const double wu = x[idx::kOmega + 2 * i], wl = x[idx::kOmega + 2 * i + 1];
     row[n++] = x[idx::kAlpha + i];
@@ -140,6 +203,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   bool progress_shown = false;
   for (long k = 0;; ++k) {
     sim.prepareTick();
+    if (sim.closedLoop()) metrics.updateClosedLoop(sim);
     if (csv && k % every == 0) {
       fillRow(sim, row.data());
       csv->row(row.data());
@@ -226,13 +290,36 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
                      {"error_test_failures", st.error_test_failures},
                      {"nonlinear_failures", st.nonlinear_failures},
                      {"jacobian_evals", st.jacobian_evals}};
-  const std::map<std::string, double> values = {{"max_speed", metrics.max_speed},
+  std::map<std::string, double> values = {{"max_speed", metrics.max_speed},
                                                 {"max_rate", metrics.max_rate},
                                                 {"final_px", x[idx::kP]},
                                                 {"final_py", x[idx::kP + 1]},
                                                 {"final_pz", x[idx::kP + 2]},
                                                 {"min_pz", metrics.min_pz},
                                                 {"max_pz", metrics.max_pz}};
+  if (sim.closedLoop()) {
+    values["max_psi"] = metrics.max_psi;
+    values["max_theta"] = metrics.max_theta;
+    values["max_ep"] = metrics.max_ep;
+    values["rms_ep"] = metrics.ticks ? std::sqrt(metrics.sum_ep2 / double(metrics.ticks)) : 0.0;
+    values["final_ep"] = sim.errors().e_p.norm();
+    values["final_psi"] = sim.errors().psi;
+    values["final_theta"] = sim.errors().theta;
+    values["max_residual"] = metrics.max_residual;
+    values["saturated_fraction"] = metrics.ticks ? double(metrics.saturated) / double(metrics.ticks) : 0.0;
+    j["controller"] = {{"type", "geometric"},
+                       {"kp", {s.gains.kp.x(), s.gains.kp.y(), s.gains.kp.z()}},
+                       {"kv", {s.gains.kv.x(), s.gains.kv.y(), s.gains.kv.z()}},
+                       {"kR", {s.gains.kR.x(), s.gains.kR.y(), s.gains.kR.z()}},
+                       {"kw", {s.gains.kw.x(), s.gains.kw.y(), s.gains.kw.z()}}};
+    j["allocator"] = {{"closed_form_used", s.allocator.use_closed_form && sim.allocator()->closedFormExact()},
+                      {"max_arm_thrust", sim.allocator()->maxArmThrust()},
+                      {"gimbal_lock_hybrid", s.allocator.gimbal_lock_hybrid},
+                      {"saturation", s.allocator.saturation == SaturationStrategy::kKeepTorque ? "keep_torque"
+                                                                                               : "scale_wrench"}};
+  } else {
+    j["controller"] = {{"type", "open_loop"}};
+  }
   j["metrics"] = values;
   nlohmann::json ex = nlohmann::json::array();
   bool all_pass = true;

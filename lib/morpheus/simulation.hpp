@@ -4,6 +4,10 @@
 
 #include <string>
 
+#include <optional>
+
+#include "morpheus/allocation.hpp"
+#include "morpheus/controller.hpp"
 #include "morpheus/dynamics.hpp"
 #include "morpheus/integrator.hpp"
 #include "morpheus/scenario.hpp"
@@ -11,7 +15,9 @@
 namespace morpheus {
 
 // Tick-by-tick simulation of a scenario, for the run loop and for tests.
-//   prepareTick(): command for tick k takes effect (ideal actuators snap to it; q renormalised)
+//   prepareTick(): command for tick k takes effect (ideal actuators snap to it; q renormalised).
+//                  Open loop: the schedule's command. Geometric: trajectory -> controller ->
+//                  allocation, from the state at t_k.
 //   integrateTick(): integrate [t_k, t_{k+1}] with the command held; k += 1
 class Simulation {
  public:
@@ -29,6 +35,13 @@ class Simulation {
   const ActuatorCommand& command() const { return cmd_; }
   const Integrator& integrator() const { return integrator_; }
   const std::string& failure() const { return failure_; }
+  bool closedLoop() const { return allocator_.has_value(); }
+  // Closed loop: what the last prepareTick() computed.
+  const DesiredState& desired() const { return desired_; }
+  const TrackingErrors& errors() const { return errors_; }
+  const WrenchCommand& wrenchCommand() const { return wrench_cmd_; }
+  const AllocationResult& allocation() const { return alloc_; }
+  const Allocator* allocator() const { return allocator_ ? &*allocator_ : nullptr; }
   // The wrench applied by the dynamics at the current state and command.
   BodyWrench currentWrench() const;
 
@@ -41,6 +54,13 @@ class Simulation {
   StateVector x_;
   ActuatorCommand cmd_;
   std::string failure_;
+  std::optional<Allocator> allocator_;
+  DesiredState desired_;
+  TrackingErrors errors_;
+  WrenchCommand wrench_cmd_;
+  AllocationResult alloc_;
+  bool have_command_ = false;
+  void closedLoopCommand();
 };
 
 StateVector initialState(const Scenario& s);

@@ -1,0 +1,41 @@
+#include "morpheus/controller.hpp"
+
+#include <cmath>
+
+namespace morpheus {
+
+TrackingErrors trackingErrors(const StateVector& x, const DesiredState& d) {
+  TrackingErrors e;
+  const Eigen::Matrix3d R = rotationWB(x);
+  const Eigen::Vector3d w_B = x.segment<3>(idx::kW);
+  e.e_p = x.segment<3>(idx::kP) - d.p_W;
+  e.e_v = x.segment<3>(idx::kV) - d.v_W;
+  const Eigen::Matrix3d RdtR = d.R_WD.transpose() * R;
+  e.e_R = 0.5 * vee(RdtR - RdtR.transpose());
+  e.e_w = w_B - R.transpose() * d.R_WD * d.w_D;
+  e.psi = 0.5 * (3.0 - RdtR.trace());
+  // theta from the quaternion of R_d^T R: accurate near 0 and near pi.
+  const Eigen::Quaterniond q(RdtR);
+  e.theta = 2.0 * std::atan2(q.vec().norm(), std::abs(q.w()));
+  return e;
+}
+
+WrenchCommand geometricControl(const Model& m, const ControllerGains& k, const StateVector& x, const DesiredState& d,
+                               TrackingErrors* errors_out) {
+  const TrackingErrors e = trackingErrors(x, d);
+  const Eigen::Matrix3d R = rotationWB(x);
+  const Eigen::Vector3d w = x.segment<3>(idx::kW);
+  WrenchCommand u;
+  const Eigen::Vector3d F_W =
+      -k.kp.cwiseProduct(e.e_p) - k.kv.cwiseProduct(e.e_v) - m.mass * m.g_W + m.mass * d.a_W;
+  u.f_B = R.transpose() * F_W;
+  const Eigen::Matrix3d RtRd = R.transpose() * d.R_WD;
+  const Eigen::Vector3d wd_B = RtRd * d.w_D;
+  const Eigen::Vector3d dwd_B = RtRd * d.dw_D;
+  u.tau_B = -k.kR.cwiseProduct(e.e_R) - k.kw.cwiseProduct(e.e_w) + w.cross(m.J_B * w) -
+            m.J_B * (w.cross(wd_B) - dwd_B);
+  if (errors_out) *errors_out = e;
+  return u;
+}
+
+}  // namespace morpheus

@@ -1,0 +1,60 @@
+// Generalized geometric controller: decoupled desired force and torque (docs/control.md).
+//
+// Frames: W world (z up), B body, D desired body frame. R = R_WB, R_d = R_WD.
+// Desired angular velocity w_d and acceleration w_d' are expressed in D: R_d' = R_d [w_d]x.
+//
+// Errors:  e_p = p - p_d,  e_v = v - v_d  (W)
+//          e_R = 1/2 (R_d^T R - R^T R_d)^vee,  e_w = w - R^T R_d w_d  (B)
+//          Psi = 1/2 tr(I - R_d^T R),  theta = angle of R_d^T R (rad)
+// Laws (derived in docs/control.md; the paper's printed signs are wrong, see paper-errata):
+//   f_d   = R^T (-K_p e_p - K_v e_v - m g + m a_d)                       (B)
+//   tau_d = -K_R e_R - K_w e_w + w x (J w) - J (w x R^T R_d w_d - R^T R_d w_d')   (B)
+// With f = f_d and tau = tau_d applied exactly:  m e_v' = -K_p e_p - K_v e_v  and
+//   J e_w' = -K_R e_R - K_w e_w.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "morpheus/dynamics.hpp"
+
+namespace morpheus {
+
+struct ControllerGains {
+  Eigen::Vector3d kp = Eigen::Vector3d::Constant(12.0);  // N/m, per world axis
+  Eigen::Vector3d kv = Eigen::Vector3d::Constant(8.0);   // N s/m, per world axis
+  Eigen::Vector3d kR = Eigen::Vector3d::Constant(1.5);   // N m, per body axis
+  Eigen::Vector3d kw = Eigen::Vector3d::Constant(0.5);   // N m s, per body axis
+};
+
+struct DesiredState {
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();   // m
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();   // m/s
+  Eigen::Vector3d a_W = Eigen::Vector3d::Zero();   // m/s^2
+  Eigen::Matrix3d R_WD = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d w_D = Eigen::Vector3d::Zero();   // rad/s, in D
+  Eigen::Vector3d dw_D = Eigen::Vector3d::Zero();  // rad/s^2, in D
+};
+
+struct TrackingErrors {
+  Eigen::Vector3d e_p = Eigen::Vector3d::Zero(), e_v = Eigen::Vector3d::Zero();  // W
+  Eigen::Vector3d e_R = Eigen::Vector3d::Zero(), e_w = Eigen::Vector3d::Zero();  // B
+  double psi = 0.0;    // -
+  double theta = 0.0;  // rad
+};
+
+// Desired body wrench (B, about the centre of mass).
+struct WrenchCommand {
+  Eigen::Vector3d f_B = Eigen::Vector3d::Zero();    // N
+  Eigen::Vector3d tau_B = Eigen::Vector3d::Zero();  // N m
+};
+
+// vee of a skew-symmetric matrix.
+inline Eigen::Vector3d vee(const Eigen::Matrix3d& S) { return {S(2, 1), S(0, 2), S(1, 0)}; }
+
+TrackingErrors trackingErrors(const StateVector& x, const DesiredState& d);
+
+// The geometric control law above. No allocation.
+WrenchCommand geometricControl(const Model& model, const ControllerGains& gains, const StateVector& x,
+                               const DesiredState& d, TrackingErrors* errors = nullptr);
+
+}  // namespace morpheus
