@@ -4,6 +4,8 @@ add_executable(morpheus_tests
   test_actuators.cpp
   test_integration.cpp
   test_cli.cpp
+  test_allocation.cpp
+  test_control.cpp
 )
 target_compile_options(morpheus_tests PRIVATE ${MORPHEUS_WARNINGS})
 target_link_libraries(morpheus_tests PRIVATE morpheus GTest::gtest_main yaml-cpp)

@@ -48,7 +48,7 @@ enum class SaturationStrategy { kKeepTorque, kScaleWrench };
 struct AllocatorConfig {
   bool gimbal_lock_hybrid = true;
   double blend_start = 70.0 * M_PI / 180.0;  // rad, |beta| where the hybrid starts to blend in
-  double blend_full = 85.0 * M_PI / 180.0;   // rad, |beta| where alpha is fully held
+  double blend_full = 85.0 * M_PI / 180.0;   // rad, |beta| where the blend is complete (alpha step <= rate_max dt)
   double lock_penalty = 1e4;                 // lambda, weight on a locked arm's x component
   double control_period = 1e-3;              // s, for the alpha step limit near lock
   SaturationStrategy saturation = SaturationStrategy::kKeepTorque;
