@@ -118,7 +118,9 @@ TEST(ErrorDynamics, HoldWithCorrectedSignsAndFailWithPaperSigns) {
   EXPECT_LT(max_t, 1e-9);
   // The paper's force sign flips gravity compensation: residual about 2 m g.
   EXPECT_GT(min_paper_f, 1.5 * m.mass * 9.81);
-  EXPECT_GT(max_paper_t, 1e-3);
+  std::printf("error dynamics: corrected law residual %.2e N, %.2e N m; paper's printed law %.2f N, %.3f N m\n", max_f,
+              max_t, min_paper_f, max_paper_t);
+  EXPECT_GT(max_paper_t, 0.1);  // w_d' reaches ~1 rad/s^2 here: the w_d' term alone is off by ~1 N m
   // The run tracked: the controller actually closed the loop.
   EXPECT_LT(sim.errors().e_p.norm(), 0.05);
 }
