@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -17,6 +18,9 @@ namespace fs = std::filesystem;
 using namespace morpheus;
 
 namespace {
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void onStopSignal(int sig) { g_stop_signal = sig; }
 
 constexpr int kExitOk = 0;
 constexpr int kExitBadInput = 2;
@@ -98,15 +102,25 @@ int runCommand(int argc, char** argv) {
   RunOptions opt;
   opt.out_dir = dir;
   opt.progress = !quiet && isatty(STDERR_FILENO);
+  // SIGINT / SIGTERM: the run loop stops at the next tick, flushes the outputs and marks them
+  // partial; the exit code is 128 + the signal number.
+  struct sigaction sa {};
+  sa.sa_handler = onStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  opt.stop_signal = &g_stop_signal;
   try {
     const RunResult r = runScenario(s, opt);
     if (r.exit_code == 3) std::fprintf(stderr, "error: %s\n", r.message.c_str());
+    if (r.exit_code > 128) std::fprintf(stderr, "%s: %s\n", s.name.c_str(), r.message.c_str());
     if (!quiet) {
       std::fprintf(stderr, "%s: %s in %.3f s wall (%.1fx real time), %ld CVODE/RK4 steps, %.2f RHS evaluations per tick -> %s\n",
                    s.name.c_str(),
                    r.exit_code == 0   ? "ok"
                    : r.exit_code == 1 ? "expectation failed"
-                                      : "FAILED",
+                   : r.exit_code == 3 ? "FAILED"
+                                      : "interrupted",
                    r.wall_time, r.real_time_factor, r.stats.steps,
                    r.stats.ticks ? double(r.stats.rhs_evals) / double(r.stats.ticks) : 0.0, dir.c_str());
     }

@@ -417,3 +417,86 @@ TEST(CliSet, LogRateBelowOneOverDurationIsRejected) {
     EXPECT_TRUE(contains(r.output, "log_rate >= 1 / duration")) << r.output;
   }
 }
+
+namespace {
+const fs::path kClosedHover = kScenarioDir / "hover.yaml";
+
+// Every data row of a CSV has the header's number of fields and parses as numbers.
+void expectValidCsv(const fs::path& csv) {
+  const std::vector<std::string> rows = lines(readFile(csv));
+  ASSERT_GE(rows.size(), 2u) << csv;
+  const std::size_t ncol = split(rows[0], ",").size();
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const auto f = split(rows[i], ",");
+    ASSERT_EQ(f.size(), ncol) << "row " << i << ": " << rows[i];
+    for (const auto& v : f) {
+      char* end = nullptr;
+      std::strtod(v.c_str(), &end);
+      ASSERT_TRUE(end && *end == '\0' && !v.empty()) << "row " << i << ": '" << v << "'";
+    }
+  }
+}
+}  // namespace
+
+// Forced numerical failures stop with exit 3, name the check, keep a valid CSV up to the failure
+// and mark summary.json failed and partial.
+TEST(CliFailure, StiffRotorLagFailsTheIntegrator) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "stiff";
+  const CliResult r = runSim({kClosedHover.string(), "--out", out.string(), "--quiet", "--set",
+                              "vehicle.rotor.time_constant=1e-7", "--set", "initial_state.rpy=[0.1,0,0]"},
+                             tmp);
+  ASSERT_EQ(r.code, 3) << r.output;
+  EXPECT_TRUE(contains(r.output, "check 'integrator'")) << r.output;
+  expectValidCsv(out / "trajectory.csv");
+  const std::string json = readFile(out / "summary.json");
+  EXPECT_TRUE(std::regex_search(json, std::regex(R"("status"\s*:\s*"failed")"))) << json;
+  EXPECT_TRUE(std::regex_search(json, std::regex(R"("partial"\s*:\s*true)"))) << json;
+  EXPECT_TRUE(std::regex_search(json, std::regex(R"("check"\s*:\s*"integrator")"))) << json;
+}
+
+TEST(CliFailure, DivergenceBoundStopsTheRun) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "div";
+  const CliResult r = runSim({kClosedHover.string(), "--out", out.string(), "--quiet", "--set", "limits.max_position=1.5",
+                              "--set", "trajectory.points.0.position=[0,0,1.6]"},
+                             tmp);
+  ASSERT_EQ(r.code, 3) << r.output;
+  EXPECT_TRUE(contains(r.output, "exceeds limits.max_position = 1.5 m")) << r.output;
+  expectValidCsv(out / "trajectory.csv");
+  const std::string json = readFile(out / "summary.json");
+  EXPECT_TRUE(std::regex_search(json, std::regex(R"("check"\s*:\s*"divergence")"))) << json;
+}
+
+// A NaN through --set is bad input (exit 2, nothing written), caught before the run starts.
+TEST(CliFailure, NanThroughSetIsBadInput) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "nan";
+  const CliResult r = runSim({kClosedHover.string(), "--out", out.string(), "--set", "controller.gains.kp=.nan"}, tmp);
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "--set controller.gains.kp=.nan")) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// SIGTERM during a long run: exit 128 + 15, trajectory.csv complete up to the stop (valid CSV),
+// summary.json says interrupted and partial.
+TEST(CliSignal, TermDuringLongRunFlushesAndMarksPartial) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "long";
+  const fs::path log = tmp.path() / "log.txt";
+  const std::string cmd = shellQuote(kExe) + " " + shellQuote(kClosedHover.string()) + " --out " +
+                          shellQuote(out.string()) + " --quiet --set duration=36000" +
+                          " --set 'initial_state.position=[0.02,0,1]' > " + shellQuote(log.string()) +
+                          " 2>&1 & pid=$!; sleep 1; kill -TERM $pid; wait $pid; echo $? >> " +
+                          shellQuote(log.string());
+  ASSERT_EQ(std::system(("bash -c " + shellQuote(cmd)).c_str()), 0);
+  const std::vector<std::string> out_lines = lines(readFile(log));
+  ASSERT_FALSE(out_lines.empty());
+  EXPECT_EQ(trim(out_lines.back()), "143") << readFile(log);
+  expectValidCsv(out / "trajectory.csv");
+  EXPECT_FALSE(hasPartialFile(out));
+  const std::string json = readFile(out / "summary.json");
+  EXPECT_TRUE(std::regex_search(json, std::regex(R"("status"\s*:\s*"interrupted")"))) << json;
+  EXPECT_TRUE(std::regex_search(json, std::regex(R"("partial"\s*:\s*true)"))) << json;
+  EXPECT_TRUE(std::regex_search(json, std::regex(R"("stopped_by_signal"\s*:\s*15)"))) << json;
+}

@@ -100,7 +100,7 @@ TEST(ErrorDynamics, HoldWithCorrectedSignsAndFailWithPaperSigns) {
   const Allocator& alloc = *sim.allocator();
   double max_f = 0, max_t = 0, min_paper_f = INFINITY, max_paper_f = 0, max_paper_t = 0;
   for (long k = 0; k < s.numTicks(); ++k) {
-    sim.prepareTick();
+    ASSERT_TRUE(sim.prepareTick());
     ASSERT_FALSE(sim.allocation().saturated);
     const StateVector& x = sim.state();
     const DesiredState d = s.trajectory.at(sim.time());
@@ -169,7 +169,7 @@ TEST(RegionOfAttraction, ThousandRandomAttitudesConverge) {
     Eigen::Vector3d tau_prev = Eigen::Vector3d::Zero();
     bool converged = false;
     for (long k = 0; k < s.numTicks(); ++k) {
-      sim.prepareTick();
+      ASSERT_TRUE(sim.prepareTick());
       ASSERT_FALSE(sim.allocation().saturated) << "run " << run;
       ASSERT_LT(sim.allocation().residual, 1e-9) << "run " << run;
       const TrackingErrors& e = sim.errors();
@@ -247,7 +247,7 @@ LockRun runLock(bool hybrid) {
   LockRun r;
   ActuatorCommand prev;
   for (long k = 0;; ++k) {
-    sim.prepareTick();
+    EXPECT_TRUE(sim.prepareTick());
     if (k > 0) {
       const double step = (sim.command().alpha - prev.alpha).cwiseAbs().maxCoeff();
       r.max_alpha_step = std::max(r.max_alpha_step, step);
@@ -292,7 +292,7 @@ TEST(DefaultActuators, HoverHoldsWithinAMillimetre) {
   Simulation sim(s);
   double max_ep = 0, max_psi = 0;
   for (long k = 0;; ++k) {
-    sim.prepareTick();
+    ASSERT_TRUE(sim.prepareTick());
     if (sim.time() > 5.0) {
       max_ep = std::max(max_ep, sim.errors().e_p.norm());
       max_psi = std::max(max_psi, sim.errors().psi);
@@ -310,10 +310,10 @@ TEST(DefaultActuators, FlipConvergesAndPoseStepsSettle) {
     ASSERT_FALSE(s.ideal_actuators);
     Simulation sim(s);
     for (long k = 0; k < s.numTicks(); ++k) {
-      sim.prepareTick();
+      ASSERT_TRUE(sim.prepareTick());
       ASSERT_TRUE(sim.integrateTick());
     }
-    sim.prepareTick();
+    ASSERT_TRUE(sim.prepareTick());
     EXPECT_LT(sim.errors().psi, 1e-6) << name;
     EXPECT_LT(sim.errors().e_p.norm(), 2e-3) << name;
   }

@@ -32,7 +32,10 @@ inline Trace simulate(const Scenario& s) {
   Simulation sim(s);
   const long n = s.numTicks();
   for (long k = 0;; ++k) {
-    sim.prepareTick();
+    if (!sim.prepareTick()) {
+      tr.ok = false;
+      break;
+    }
     tr.t.push_back(sim.time());
     tr.x.push_back(sim.state());
     if (k == n) break;

@@ -427,6 +427,17 @@ void readOutput(MapReader& top, Scenario& s) {
   r.finish();
 }
 
+void readLimits(MapReader& top, Scenario& s) {
+  YAML::Node n = top.get("limits");
+  if (!n) return;
+  MapReader r(n, "limits", top.source());
+  r.positive("max_position", s.limits.max_position);
+  r.positive("max_speed", s.limits.max_speed);
+  r.positive("max_rate", s.limits.max_rate);
+  r.positive("max_residual", s.limits.max_residual);
+  r.finish();
+}
+
 void readExpect(MapReader& top, Scenario& s) {
   YAML::Node n = top.get("expect");
   if (!n) return;
@@ -528,6 +539,7 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& s
   readTrajectory(top, s);
   readIntegrator(top, s);
   readOutput(top, s);
+  readLimits(top, s);
   readExpect(top, s);
   top.finish();
 

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -44,6 +45,14 @@ struct OutputConfig {
   bool csv = true;
 };
 
+// Divergence bounds: a run whose state leaves them stops with exit code 3.
+struct Limits {
+  double max_position = 1e4;      // m, |p_W|
+  double max_speed = 1e3;         // m/s, |v_W|
+  double max_rate = 1e3;          // rad/s, |w_B|
+  double max_residual = INFINITY; // N and N m, allocation residual (closed loop); inf = no check
+};
+
 struct Expectation {
   std::string metric;
   bool has_max = false, has_min = false;
@@ -69,6 +78,7 @@ struct Scenario {
   InitialState initial;
   IntegratorConfig integrator;
   OutputConfig output;
+  Limits limits;
   std::vector<Expectation> expect;
 
   long numTicks() const;      // duration * control_rate, exactly an integer

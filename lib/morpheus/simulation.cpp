@@ -54,29 +54,50 @@ void Simulation::closedLoopCommand() {
   cmd_ = alloc_.cmd;
 }
 
-void Simulation::prepareTick() {
+bool Simulation::prepareTick() {
   if (allocator_) {
     x_.segment<4>(idx::kQ).normalize();  // the command changes at every tick in closed loop
     closedLoopCommand();
+    const bool finite = wrench_cmd_.f_B.allFinite() && wrench_cmd_.tau_B.allFinite() && cmd_.alpha.allFinite() &&
+                        cmd_.beta.allFinite() && cmd_.omega.allFinite();
+    if (!finite || alloc_.residual > scenario_.limits.max_residual) {
+      failure_check_ = "allocation";
+      failure_ = finite ? fmt::format("allocation residual {} exceeds limits.max_residual = {}", alloc_.residual,
+                                      scenario_.limits.max_residual)
+                        : std::string("allocation failed: non-finite desired wrench or actuator command");
+      return false;
+    }
     applyTick(model_, cmd_, x_, true);
-    return;
+    return true;
   }
   const ActuatorCommand next = scenario_.schedule.at(time());
   const bool changed = k_ == 0 || !sameCommand(next, cmd_);
   cmd_ = next;
   applyTick(model_, cmd_, x_, changed);
+  return true;
 }
 
 bool Simulation::integrateTick() {
   const double t0 = static_cast<double>(k_) * dt_;
   const double t1 = static_cast<double>(k_ + 1) * dt_;
   if (!integrator_.advance(t0, t1, cmd_, x_)) {
+    failure_check_ = "integrator";
     failure_ = integrator_.error();
     return false;
   }
   ++k_;
   if (!allFinite(x_)) {
+    failure_check_ = "non_finite";
     failure_ = "non-finite state";
+    return false;
+  }
+  const Limits& lim = scenario_.limits;
+  const double p = x_.segment<3>(idx::kP).norm(), v = x_.segment<3>(idx::kV).norm(), w = x_.segment<3>(idx::kW).norm();
+  if (p > lim.max_position || v > lim.max_speed || w > lim.max_rate) {
+    failure_check_ = "divergence";
+    failure_ = p > lim.max_position ? fmt::format("divergence: |p_W| = {} m exceeds limits.max_position = {} m", p, lim.max_position)
+               : v > lim.max_speed  ? fmt::format("divergence: |v_W| = {} m/s exceeds limits.max_speed = {} m/s", v, lim.max_speed)
+                                    : fmt::format("divergence: |w_B| = {} rad/s exceeds limits.max_rate = {} rad/s", w, lim.max_rate);
     return false;
   }
   return true;
@@ -201,8 +222,16 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   bool failed = false;
   auto last_progress = wall0;
   bool progress_shown = false;
+  int stopped_by = 0;
   for (long k = 0;; ++k) {
-    sim.prepareTick();
+    if (opt.stop_signal && *opt.stop_signal) {
+      stopped_by = static_cast<int>(*opt.stop_signal);
+      break;
+    }
+    if (!sim.prepareTick()) {
+      failed = true;
+      break;
+    }
     if (sim.closedLoop()) metrics.updateClosedLoop(sim);
     if (csv && k % every == 0) {
       fillRow(sim, row.data());
@@ -238,7 +267,8 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   j["scenario_file"] = s.file;
   j["seed"] = s.seed;
   j["version"] = MORPHEUS_VERSION;
-  j["status"] = failed ? "failed" : "ok";
+  j["status"] = failed ? "failed" : stopped_by ? "interrupted" : "ok";
+  j["partial"] = failed || stopped_by != 0;
   const StateVector& x = sim.state();
   if (failed) {
     result.exit_code = 3;
@@ -246,13 +276,19 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     for (int k = 0; k < idx::kSize; ++k) st += fmt::format("{}{}", k ? ", " : "", x[k]);
     const ActuatorCommand& u = sim.command();
     result.message = fmt::format(
-        "simulation failed at t = {} s (tick {}): {}\n  state [p_W, v_W, q_WB, w_B, alpha, beta, alpha rate, beta "
+        "simulation failed at t = {} s (tick {}), check '{}': {}\n  state [p_W, v_W, q_WB, w_B, alpha, beta, alpha rate, beta "
         "rate, omega] = [{}]\n  last command: alpha = [{}, {}, {}, {}] rad, beta = [{}, {}, {}, {}] rad, "
         "omega = [{}, {}, {}, {}, {}, {}, {}, {}] rad/s",
-        sim.time(), sim.tick(), sim.failure(), st, u.alpha[0], u.alpha[1], u.alpha[2], u.alpha[3], u.beta[0],
+        sim.time(), sim.tick(), sim.failureCheck(), sim.failure(), st, u.alpha[0], u.alpha[1], u.alpha[2], u.alpha[3], u.beta[0],
         u.beta[1], u.beta[2], u.beta[3], u.omega[0], u.omega[1], u.omega[2], u.omega[3], u.omega[4], u.omega[5],
         u.omega[6], u.omega[7]);
-    j["failure"] = {{"time", sim.time()}, {"check", sim.failure()}, {"message", result.message}};
+    j["failure"] = {{"time", sim.time()}, {"check", sim.failureCheck()}, {"reason", sim.failure()},
+                    {"message", result.message}};
+  } else if (stopped_by) {
+    result.exit_code = 128 + stopped_by;
+    result.message = fmt::format("stopped by signal {} at t = {} s; outputs flushed and marked partial", stopped_by,
+                                 sim.time());
+    j["stopped_by_signal"] = stopped_by;
   }
   j["vehicle"] = {{"name", s.vehicle.name},
                   {"mass", s.vehicle.mass},
@@ -325,7 +361,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   bool all_pass = true;
   for (const Expectation& e : s.expect) {
     const double v = values.at(e.metric);
-    const bool pass = !failed && (!e.has_max || v <= e.max) && (!e.has_min || v >= e.min);
+    const bool pass = !failed && !stopped_by && (!e.has_max || v <= e.max) && (!e.has_min || v >= e.min);
     all_pass = all_pass && pass;
     nlohmann::json o = {{"metric", e.metric}, {"value", v}, {"pass", pass}};
     if (e.has_max) o["max"] = e.max;
@@ -333,7 +369,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     ex.push_back(o);
   }
   j["expectations"] = ex;
-  if (!failed && !all_pass) {
+  if (!failed && !stopped_by && !all_pass) {
     result.exit_code = 1;
     j["status"] = "expectation_failed";
   }

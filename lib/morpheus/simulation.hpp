@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include <csignal>
 #include <optional>
 
 #include "morpheus/allocation.hpp"
@@ -23,8 +24,11 @@ class Simulation {
  public:
   explicit Simulation(const Scenario& scenario);
 
-  void prepareTick();
-  bool integrateTick();  // false on integrator failure or non-finite state (see failure())
+  // Both return false on a numerical failure; failure() and failureCheck() then say which check
+  // fired: "integrator" (CVODE error), "non_finite" (state), "divergence" (limits), "allocation"
+  // (non-finite wrench or command, or limits.max_residual exceeded).
+  bool prepareTick();
+  bool integrateTick();
 
   long tick() const { return k_; }
   double time() const { return static_cast<double>(k_) * dt_; }  // never accumulated
@@ -35,6 +39,7 @@ class Simulation {
   const ActuatorCommand& command() const { return cmd_; }
   const Integrator& integrator() const { return integrator_; }
   const std::string& failure() const { return failure_; }
+  const char* failureCheck() const { return failure_check_; }
   bool closedLoop() const { return allocator_.has_value(); }
   // Closed loop: what the last prepareTick() computed.
   const DesiredState& desired() const { return desired_; }
@@ -54,6 +59,7 @@ class Simulation {
   StateVector x_;
   ActuatorCommand cmd_;
   std::string failure_;
+  const char* failure_check_ = "";
   std::optional<Allocator> allocator_;
   DesiredState desired_;
   TrackingErrors errors_;
@@ -68,10 +74,12 @@ StateVector initialState(const Scenario& s);
 struct RunOptions {
   std::string out_dir;    // resolved output directory
   bool progress = false;  // progress line on stderr
+  // Set asynchronously (a signal handler) to stop the run: outputs are flushed and marked partial.
+  const volatile std::sig_atomic_t* stop_signal = nullptr;
 };
 
 struct RunResult {
-  int exit_code = 0;       // 0 ok, 1 an expectation failed, 3 simulation failed
+  int exit_code = 0;       // 0 ok, 1 an expectation failed, 3 simulation failed, 128 + signal if stopped
   std::string message;     // diagnostic for exit code 3
   double wall_time = 0.0;  // s
   double real_time_factor = 0.0;
