@@ -29,3 +29,7 @@ if(MORPHEUS_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
+
+if(MORPHEUS_BUILD_BENCHMARKS)
+  add_subdirectory(tests/bench)  # build/tests/bench/morpheus_bench (Google Benchmark; not run by ctest)
+endif()

@@ -116,7 +116,7 @@ std::vector<std::string> csvColumns(const Scenario& s) {
   if (s.mode == Scenario::ControlMode::kGeometric) {
     for (const char* k : {"px_d", "py_d", "pz_d", "qw_d", "qx_d", "qy_d", "qz_d", "ep", "psi", "theta", "fx_cmd",
                           "fy_cmd", "fz_cmd", "tx_cmd", "ty_cmd", "tz_cmd", "residual", "saturated", "lock_blend"}) {
-      c.push_back(k);
+      c.emplace_back(k);
     }
   }
   for (int i = 1; i <= 4; ++i) {

@@ -18,7 +18,7 @@ std::string inertiaProblem(const Eigen::Matrix3d& J) {
   if (!(scale > 0.0)) return "the inertia is zero";
   if ((J - J.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale) return "the inertia is not symmetric";
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(J);
-  const Eigen::Vector3d l = es.eigenvalues();
+  const Eigen::Vector3d& l = es.eigenvalues();
   if (!(l.minCoeff() > 0.0)) return "the inertia is not positive definite (principal moments " +
                                      std::to_string(l[0]) + ", " + std::to_string(l[1]) + ", " +
                                      std::to_string(l[2]) + " kg m^2)";

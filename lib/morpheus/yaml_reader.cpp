@@ -190,7 +190,7 @@ std::string readChoice(const YAML::Node& node, const std::string& path, const Ya
   std::string list;
   for (std::size_t i = 0; i < choices.size(); ++i) list += (i ? ", " : "") + choices[i];
   if (!node.IsScalar()) failAt(node, path, src, "expected one of " + list + ", got " + describe(node));
-  const std::string s = node.Scalar();
+  const std::string& s = node.Scalar();
   if (std::find(choices.begin(), choices.end(), s) != choices.end()) return s;
   const std::string near = nearest(s, choices);
   failAt(node, path, src,

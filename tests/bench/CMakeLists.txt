@@ -1,0 +1,8 @@
+# Google Benchmark suite: morpheus_bench (hot paths of one simulation tick).
+# Meant to be included from the top-level CMakeLists.txt with add_subdirectory(tests/bench)
+# (e.g. under option MORPHEUS_BUILD_BENCHMARKS). Run: ./build/tests/bench/morpheus_bench
+find_package(benchmark REQUIRED)
+
+add_executable(morpheus_bench bench_main.cpp)
+target_compile_options(morpheus_bench PRIVATE ${MORPHEUS_WARNINGS})
+target_link_libraries(morpheus_bench PRIVATE morpheus benchmark::benchmark_main)
