@@ -14,7 +14,7 @@ option(MORPHEUS_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
-find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode nvecserial)
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode arkode nvecserial)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

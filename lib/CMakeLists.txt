@@ -15,4 +15,4 @@ target_compile_options(morpheus PRIVATE ${MORPHEUS_WARNINGS})
 target_compile_definitions(morpheus PUBLIC MORPHEUS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(morpheus
   PUBLIC Eigen3::Eigen
-  PRIVATE yaml-cpp SUNDIALS::cvode SUNDIALS::nvecserial fmt::fmt nlohmann_json::nlohmann_json)
+  PRIVATE yaml-cpp SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial fmt::fmt nlohmann_json::nlohmann_json)

@@ -46,7 +46,8 @@ TEST(CvodeVsRk4, OpenLoopManoeuvreAgreesWithinMicrometre) {
   EXPECT_GT(ref.x.back().segment<3>(idx::kW).norm(), 0.01);
   std::printf("manoeuvre: final p_W = [%g, %g, %g] m, |w_B| = %g rad/s\n", ref.x.back()[0], ref.x.back()[1],
               ref.x.back()[2], ref.x.back().segment<3>(idx::kW).norm());
-  for (IntegratorMethod method : {IntegratorMethod::kCvodeAdams, IntegratorMethod::kCvodeBdf}) {
+  for (IntegratorMethod method :
+       {IntegratorMethod::kCvodeAdams, IntegratorMethod::kCvodeBdf, IntegratorMethod::kArkodeErk}) {
     const auto tr = simulate(manoeuvre(method));  // default tolerances
     ASSERT_TRUE(tr.ok);
     ASSERT_EQ(tr.x.size(), ref.x.size());

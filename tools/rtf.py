@@ -4,6 +4,7 @@
 For every scenario, runs morpheus-sim with
   cvode_adams            (the default method)
   cvode_bdf
+  arkode_erk
   rk4, substeps=1        (one RK4 step per 1 ms tick)
   rk4, substeps=100      (the reference: 10 us steps at 1 kHz control)
 all with --quiet and --out in a temporary directory, reads summary.json (real_time_factor,
@@ -39,6 +40,7 @@ REFERENCE = ("rk4 substeps=100 (ref)", ["integrator.method=rk4", "integrator.sub
 METHODS = [
     ("cvode_adams", ["integrator.method=cvode_adams"]),
     ("cvode_bdf", ["integrator.method=cvode_bdf"]),
+    ("arkode_erk", ["integrator.method=arkode_erk"]),
     ("rk4 substeps=1", ["integrator.method=rk4", "integrator.substeps=1"]),
 ]
 

@@ -1,5 +1,6 @@
 #include "morpheus/integrator.hpp"
 
+#include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -21,6 +22,8 @@ const char* methodName(IntegratorMethod m) {
       return "cvode_adams";
     case IntegratorMethod::kCvodeBdf:
       return "cvode_bdf";
+    case IntegratorMethod::kArkodeErk:
+      return "arkode_erk";
     case IntegratorMethod::kRk4:
       return "rk4";
   }
@@ -68,6 +71,32 @@ struct Integrator::Cvode {
   }
 };
 
+// RAII owner of the ARKODE ERKStep objects.
+struct Integrator::Erk {
+  SUNContext ctx = nullptr;
+  N_Vector y = nullptr;
+  void* mem = nullptr;
+  const Model* model = nullptr;
+  ActuatorCommand cmd;
+  double h_next = 0.0;  // s, the step the previous tick would have taken next
+  long base_steps = 0, base_rhs = 0, base_etf = 0;  // ARKODE's counters after the previous tick
+  char last_error[512] = {0};
+  ~Erk() {
+    if (mem) ERKStepFree(&mem);
+    if (y) N_VDestroy(y);
+    if (ctx) SUNContext_Free(&ctx);
+  }
+  static int rhsFn(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
+    auto* self = static_cast<Erk*>(user_data);
+    rhs(*self->model, self->cmd, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    return 0;
+  }
+  static void errFn(int code, const char* module, const char* function, char* msg, void* data) {
+    auto* self = static_cast<Erk*>(data);
+    std::snprintf(self->last_error, sizeof(self->last_error), "%s (%s, %s, code %d)", msg, module, function, code);
+  }
+};
+
 namespace {
 void check(int flag, const char* what) {
   if (flag != 0) throw std::runtime_error(std::string("SUNDIALS setup failed in ") + what);
@@ -76,6 +105,25 @@ void check(int flag, const char* what) {
 
 Integrator::Integrator(const Model& model, const IntegratorConfig& config) : model_(model), config_(config) {
   if (config_.method == IntegratorMethod::kRk4) return;
+  if (config_.method == IntegratorMethod::kArkodeErk) {
+    erk_ = std::make_unique<Erk>();
+    Erk& e = *erk_;
+    e.model = &model_;
+    check(SUNContext_Create(nullptr, &e.ctx), "SUNContext_Create");
+    e.y = N_VNew_Serial(idx::kSize, e.ctx);
+    if (!e.y) throw std::runtime_error("N_VNew_Serial failed");
+    N_VConst(0.0, e.y);
+    NV_Ith_S(e.y, idx::kQ) = 1.0;
+    e.mem = ERKStepCreate(&Erk::rhsFn, 0.0, e.y, e.ctx);
+    if (!e.mem) throw std::runtime_error("ERKStepCreate failed");
+    check(ERKStepSetErrHandlerFn(e.mem, &Erk::errFn, &e), "ERKStepSetErrHandlerFn");
+    check(ERKStepSStolerances(e.mem, config_.rtol, config_.atol), "ERKStepSStolerances");
+    check(ERKStepSetUserData(e.mem, &e), "ERKStepSetUserData");
+    check(ERKStepSetTableNum(e.mem, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum");
+    check(ERKStepSetMaxNumSteps(e.mem, config_.max_steps), "ERKStepSetMaxNumSteps");
+    if (config_.max_step > 0.0) check(ERKStepSetMaxStep(e.mem, config_.max_step), "ERKStepSetMaxStep");
+    return;
+  }
   cvode_ = std::make_unique<Cvode>();
   Cvode& c = *cvode_;
   c.model = &model_;
@@ -128,6 +176,8 @@ bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, State
     stats_.rhs_evals += 4L * n;
     return true;
   }
+
+  if (erk_) return advanceErk(t0, t1, cmd, x);
 
   Cvode& c = *cvode_;
   double* y = N_VGetArrayPointer(c.y);
@@ -187,6 +237,37 @@ bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, State
     char* name = CVodeGetReturnFlagName(flag);  // malloc'd by SUNDIALS
     error_ = std::string("CVODE failed: ") + (name ? name : "?") + ": " + c.last_error;
     std::free(name);
+    return false;
+  }
+  for (int k = 0; k < idx::kSize; ++k) x[k] = y[k];
+  return true;
+}
+
+bool Integrator::advanceErk(double t0, double t1, const ActuatorCommand& cmd, StateVector& x) {
+  Erk& e = *erk_;
+  e.cmd = cmd;
+  double* y = N_VGetArrayPointer(e.y);
+  for (int k = 0; k < idx::kSize; ++k) y[k] = x[k];
+  int flag = ERKStepReset(e.mem, t0, e.y);  // keeps every option; the counters run on
+  ++stats_.restarts;
+  if (flag == ARK_SUCCESS && e.h_next > 0.0) flag = ERKStepSetInitStep(e.mem, std::min(e.h_next, t1 - t0));
+  if (flag == ARK_SUCCESS) flag = ERKStepSetStopTime(e.mem, t1);
+  sunrealtype t = t0;
+  while (flag >= 0 && t < t1) flag = ERKStepEvolve(e.mem, t1, e.y, &t, ARK_NORMAL);
+  // Add this tick's work, whether or not the reset zeroed ARKODE's counters.
+  auto add = [](long now, long& base, long& total) {
+    total += now >= base ? now - base : now;
+    base = now;
+  };
+  long v = 0;
+  if (ERKStepGetNumSteps(e.mem, &v) == ARK_SUCCESS) add(v, e.base_steps, stats_.steps);
+  if (ERKStepGetNumRhsEvals(e.mem, &v) == ARK_SUCCESS) add(v, e.base_rhs, stats_.rhs_evals);
+  if (ERKStepGetNumErrTestFails(e.mem, &v) == ARK_SUCCESS) add(v, e.base_etf, stats_.error_test_failures);
+  sunrealtype h = 0.0;
+  // The step the integrator would take next (the last one may have been cut by the stop time).
+  if (flag >= 0 && ERKStepGetCurrentStep(e.mem, &h) == ARK_SUCCESS && h > 0.0) e.h_next = h;
+  if (flag < 0) {
+    error_ = std::string("ARKODE ERKStep failed (flag ") + std::to_string(flag) + "): " + e.last_error;
     return false;
   }
   for (int k = 0; k < idx::kSize; ++k) x[k] = y[k];

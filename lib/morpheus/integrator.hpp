@@ -5,7 +5,9 @@
 // of the held input. When the input and the state are unchanged at a tick, there is no jump and
 // CVODE continues its history with the new stop time (exact same solution, no order-1 restart).
 // Its counters are zeroed by every reinit, so IntegratorStats accumulates the per-tick increments. RK4 is a fixed-step
-// reference with `substeps` steps per tick.
+// reference with `substeps` steps per tick. ARKODE's explicit Runge-Kutta (ERKStep, Dormand-Prince
+// 5(4)) is an option: a one-step method has no history to lose at a restart, so re-initialising
+// it at every tick costs little; each tick starts with the step size the last one ended with.
 #pragma once
 
 #include <memory>
@@ -15,7 +17,7 @@
 
 namespace morpheus {
 
-enum class IntegratorMethod { kCvodeAdams, kCvodeBdf, kRk4 };
+enum class IntegratorMethod { kCvodeAdams, kCvodeBdf, kArkodeErk, kRk4 };
 
 const char* methodName(IntegratorMethod m);
 
@@ -61,11 +63,14 @@ class Integrator {
 
  private:
   struct Cvode;
+  struct Erk;
+  bool advanceErk(double t0, double t1, const ActuatorCommand& cmd, StateVector& x);
   const Model& model_;
   IntegratorConfig config_;
   IntegratorStats stats_;
   std::string error_;
   std::unique_ptr<Cvode> cvode_;
+  std::unique_ptr<Erk> erk_;
 };
 
 }  // namespace morpheus

@@ -390,10 +390,12 @@ void readIntegrator(MapReader& top, Scenario& s) {
   const YamlSource& src = top.source();
   MapReader r(n, "integrator", src);
   if (YAML::Node m = r.get("method")) {
-    const std::string name = readChoice(m, r.childPath("method"), src, {"cvode_adams", "cvode_bdf", "rk4"});
-    s.integrator.method = name == "cvode_adams" ? IntegratorMethod::kCvodeAdams
-                          : name == "cvode_bdf" ? IntegratorMethod::kCvodeBdf
-                                                : IntegratorMethod::kRk4;
+    const std::string name =
+        readChoice(m, r.childPath("method"), src, {"cvode_adams", "cvode_bdf", "arkode_erk", "rk4"});
+    s.integrator.method = name == "cvode_adams"  ? IntegratorMethod::kCvodeAdams
+                          : name == "cvode_bdf"  ? IntegratorMethod::kCvodeBdf
+                          : name == "arkode_erk" ? IntegratorMethod::kArkodeErk
+                                                 : IntegratorMethod::kRk4;
   }
   r.positive("rtol", s.integrator.rtol);
   r.positive("atol", s.integrator.atol);
