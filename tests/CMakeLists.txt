@@ -15,3 +15,12 @@ target_compile_definitions(morpheus_tests PRIVATE
 add_dependencies(morpheus_tests morpheus-sim)
 include(GoogleTest)
 gtest_discover_tests(morpheus_tests DISCOVERY_TIMEOUT 60)
+
+# Heap-allocation check of the per-tick path (interposes malloc; not with sanitizers, which do too).
+if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+  add_executable(morpheus_noalloc_tests test_no_alloc.cpp)
+  target_compile_options(morpheus_noalloc_tests PRIVATE ${MORPHEUS_WARNINGS})
+  target_link_libraries(morpheus_noalloc_tests PRIVATE morpheus GTest::gtest_main)
+  target_compile_definitions(morpheus_noalloc_tests PRIVATE MORPHEUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(morpheus_noalloc_tests DISCOVERY_TIMEOUT 60)
+endif()

@@ -9,6 +9,7 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
@@ -63,6 +64,30 @@ struct Integrator::Cvode {
     rhs(*self->model, *self->cmd, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
     return 0;
   }
+
+  // Forward-difference Jacobian into CVODE's dense matrix, using CVODE's work vectors: the same
+  // as CVODE's internal difference quotient, without the N_Vector it allocates per evaluation.
+  static int jacFn(sunrealtype /*t*/, N_Vector y, N_Vector fy, SUNMatrix J, void* user_data, N_Vector tmp1,
+                   N_Vector /*tmp2*/, N_Vector /*tmp3*/) {
+    auto* self = static_cast<Cvode*>(user_data);
+    double* yd = N_VGetArrayPointer(y);
+    const double* f0 = N_VGetArrayPointer(fy);
+    double* f1 = N_VGetArrayPointer(tmp1);
+    const double sqrt_eps = 1.4901161193847656e-08;  // sqrt(DBL_EPSILON)
+    for (int j = 0; j < idx::kSize; ++j) {
+      const double yj = yd[j];
+      const double h = sqrt_eps * std::max(std::abs(yj), 1e-3);
+      yd[j] = yj + h;
+      rhs(*self->model, *self->cmd, yd, f1);
+      yd[j] = yj;
+      double* col = SUNDenseMatrix_Column(J, j);
+      for (int i = 0; i < idx::kSize; ++i) col[i] = (f1[i] - f0[i]) / h;
+    }
+    self->jac_rhs_evals += idx::kSize;
+    return 0;
+  }
+
+  long jac_rhs_evals = 0;  // RHS evaluations made by jacFn
 
   static void errFn(int code, const char* module, const char* function, char* msg, void* data) {
     auto* self = static_cast<Cvode*>(data);
@@ -151,6 +176,7 @@ Integrator::Integrator(const Model& model, const IntegratorConfig& config) : mod
     c.LS = SUNLinSol_Dense(c.y, c.A, c.ctx);
     if (!c.A || !c.LS) throw std::runtime_error("dense linear solver creation failed");
     check(CVodeSetLinearSolver(c.mem, c.LS, c.A), "CVodeSetLinearSolver");
+    check(CVodeSetJacFn(c.mem, &Cvode::jacFn), "CVodeSetJacFn");
   }
 }
 
@@ -227,7 +253,8 @@ bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, State
     CVodeGetNumJacEvals(c.mem, &now.jac);
   }
   stats_.steps += now.steps - c.base.steps;
-  stats_.rhs_evals += (now.rhs - c.base.rhs) + (now.lin_rhs - c.base.lin_rhs);
+  stats_.rhs_evals += (now.rhs - c.base.rhs) + (now.lin_rhs - c.base.lin_rhs) + c.jac_rhs_evals;
+  c.jac_rhs_evals = 0;
   stats_.error_test_failures += now.etf - c.base.etf;
   stats_.nonlinear_failures += now.ncf - c.base.ncf;
   stats_.jacobian_evals += now.jac - c.base.jac;

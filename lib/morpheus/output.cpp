@@ -21,6 +21,9 @@ CsvWriter::CsvWriter(std::string final_path, std::vector<std::string> columns)
     : final_path_(std::move(final_path)), partial_path_(final_path_ + ".partial"), columns_(std::move(columns)) {
   file_ = std::fopen(partial_path_.c_str(), "wb");
   if (!file_) throw OutputError(sysError("cannot create file", partial_path_));
+  // The writer buffers rows itself; an unbuffered FILE writes each block with one write() and
+  // never allocates a stdio buffer mid-run.
+  std::setvbuf(file_, nullptr, _IONBF, 0);
   buffer_.reserve(kFlushBytes + 4096);
   for (std::size_t i = 0; i < columns_.size(); ++i) {
     buffer_ += columns_[i];

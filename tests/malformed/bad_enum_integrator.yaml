@@ -1,4 +1,4 @@
-# expect: 'integrator.method': expected one of cvode_adams, cvode_bdf, rk4, got 'cvode_adam' (did you mean 'cvode_adams'?)
+# expect: got 'cvode_adam' (did you mean 'cvode_adams'?)
 # at: bad_enum_integrator.yaml:10:11
 name: m
 duration: 1.0

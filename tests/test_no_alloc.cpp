@@ -1,0 +1,102 @@
+// The per-tick path (controller, allocation, IK, integration with CVODE/ARKODE/RK4, the open-loop
+// schedule and CSV logging) does not touch the heap. malloc/calloc/realloc are interposed for this
+// executable (operator new calls malloc), counting calls while `g_counting` is set.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "morpheus/output.hpp"
+#include "morpheus/scenario.hpp"
+#include "morpheus/simulation.hpp"
+
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+}
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+// MORPHEUS_NOALLOC_TRAP=1: stop at the first counted allocation (run under gdb for its stack).
+const bool g_trap = std::getenv("MORPHEUS_NOALLOC_TRAP") != nullptr;
+inline void count() {
+  if (!g_counting.load(std::memory_order_relaxed)) return;
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (g_trap) __builtin_trap();
+}
+}  // namespace
+
+extern "C" void* malloc(std::size_t n) {
+  count();
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(std::size_t n, std::size_t m) {
+  count();
+  return __libc_calloc(n, m);
+}
+extern "C" void* realloc(void* p, std::size_t n) {
+  count();
+  return __libc_realloc(p, n);
+}
+
+using namespace morpheus;
+
+namespace {
+
+const std::string kScenarios = std::string(MORPHEUS_SOURCE_DIR) + "/scenarios/";
+
+// Allocations made by `ticks` control ticks after a warm-up, with a CSV row logged every tick.
+long allocationsPerRun(const Scenario& s, long ticks) {
+  Simulation sim(s);
+  const std::string path = (std::filesystem::temp_directory_path() / "morpheus_noalloc.csv").string();
+  CsvWriter csv(path, csvColumns(s));
+  std::vector<double> row(csv.numColumns(), 0.0);
+  auto tick = [&] {
+    EXPECT_TRUE(sim.prepareTick());
+    row[0] = sim.time();
+    for (int k = 0; k < 13; ++k) row[1 + k] = sim.state()[k];
+    csv.row(row.data());
+    EXPECT_TRUE(sim.integrateTick());
+  };
+  // Warm-up: the checks above allocate nothing either, but fmt and the CSV buffer reach their
+  // steady size here.
+  for (int k = 0; k < 100; ++k) tick();
+  g_allocations = 0;
+  g_counting = true;
+  for (long k = 0; k < ticks; ++k) tick();
+  g_counting = false;
+  csv.finish();
+  std::remove(path.c_str());
+  return g_allocations.load();
+}
+
+}  // namespace
+
+TEST(NoAllocation, CountingHookSeesAllocations) {
+  // The test would be vacuous if the hook did not see allocations.
+  g_allocations = 0;
+  g_counting = true;
+  auto* v = new std::vector<double>(1000);
+  g_counting = false;
+  delete v;
+  EXPECT_GE(g_allocations.load(), 1);
+}
+
+TEST(NoAllocation, ClosedLoopTicks) {
+  for (const char* method : {"cvode_adams", "cvode_bdf", "arkode_erk", "rk4"}) {
+    // A converging flight, so that commands change at every tick (CVODE restarts each tick).
+    const Scenario s = loadScenario(kScenarios + "pose_steps.yaml", {std::string("integrator.method=") + method});
+    EXPECT_EQ(allocationsPerRun(s, 2000), 0) << method;
+  }
+  const Scenario lock = loadScenario(kScenarios + "gimbal_lock.yaml", {"duration=5"});
+  EXPECT_EQ(allocationsPerRun(lock, 3000), 0) << "gimbal lock (weighted allocation)";
+}
+
+TEST(NoAllocation, OpenLoopTicks) {
+  const Scenario s = loadScenario(kScenarios + "open_loop_manoeuvre.yaml");
+  EXPECT_EQ(allocationsPerRun(s, 5000), 0);
+}
