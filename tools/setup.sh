@@ -10,6 +10,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libsundials-dev libassimp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libfmt-dev nlohmann-json3-dev
+  clang clang-tidy libclang-rt-14-dev
   python3 python3-numpy
 )
 missing=()
