@@ -500,3 +500,35 @@ TEST(CliSignal, TermDuringLongRunFlushesAndMarksPartial) {
   EXPECT_TRUE(std::regex_search(json, std::regex(R"("partial"\s*:\s*true)"))) << json;
   EXPECT_TRUE(std::regex_search(json, std::regex(R"("stopped_by_signal"\s*:\s*15)"))) << json;
 }
+
+// A closed-loop run writes every column the contract requires, and summary.json the vehicle as
+// simulated and the required metrics.
+TEST(CliRun, ClosedLoopCsvHasTheContractColumns) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "hover";
+  const CliResult r = runSim({kClosedHover.string(), "--out", out.string(), "--quiet", "--set", "duration=1"}, tmp);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::vector<std::string> rows = lines(readFile(out / "trajectory.csv"));
+  const std::vector<std::string> header = split(rows.at(0), ",");
+  std::vector<std::string> required = {"t",    "px",   "py",   "pz",   "vx",     "vy",     "vz",     "qw",
+                                       "qx",   "qy",   "qz",   "wx",   "wy",     "wz",     "px_d",   "py_d",
+                                       "pz_d", "qw_d", "qx_d", "qy_d", "qz_d",   "ep",     "psi",    "theta",
+                                       "fx",   "fy",   "fz",   "tx",   "ty",     "tz",     "fx_cmd", "fy_cmd",
+                                       "fz_cmd", "tx_cmd", "ty_cmd", "tz_cmd"};
+  for (int i = 1; i <= 4; ++i) {
+    for (const char* f : {"alpha%d", "beta%d", "omega%d", "alpha%d_cmd", "beta%d_cmd", "omega%d_cmd", "thrust%d"}) {
+      char name[32];
+      std::snprintf(name, sizeof(name), f, i);
+      required.emplace_back(name);
+    }
+  }
+  for (const auto& c : required) {
+    EXPECT_NE(std::find(header.begin(), header.end(), c), header.end()) << "missing column " << c;
+  }
+  expectValidCsv(out / "trajectory.csv");
+  const std::string json = readFile(out / "summary.json");
+  for (const char* key : {"\"max_psi\"", "\"max_theta\"", "\"rms_ep\"", "\"max_ep\"", "\"arm_positions\"",
+                          "\"inertia\"", "\"gravity\"", "\"rhs_evals\"", "\"real_time_factor\""}) {
+    EXPECT_TRUE(contains(json, key)) << key;
+  }
+}

@@ -39,8 +39,6 @@ Simulation::Simulation(const Scenario& s)
     // The actuators start at the command for the initial state (no start-up transient).
     closedLoopCommand();
     setActuatorsToCommand(cmd_, x_);
-    closedLoopCommand();
-    setActuatorsToCommand(cmd_, x_);
   }
 }
 
