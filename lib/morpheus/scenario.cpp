@@ -469,8 +469,8 @@ void readExpect(MapReader& top, Scenario& s) {
       e.has_min = true;
       e.min = readNumber(m, er.childPath("min"), src);
     }
-    if (!e.has_max && !e.has_min) failAt(r.get(metric), er.path(), src, "expected {max: VALUE} and/or {min: VALUE}");
     er.finish();
+    if (!e.has_max && !e.has_min) failAt(r.get(metric), er.path(), src, "expected {max: VALUE} and/or {min: VALUE}");
     s.expect.push_back(e);
   }
   for (const auto& m : names) r.allow(m);
