@@ -532,3 +532,27 @@ TEST(CliRun, ClosedLoopCsvHasTheContractColumns) {
     EXPECT_TRUE(contains(json, key)) << key;
   }
 }
+
+// Output failures are bad input/environment (exit 2) with a clear message, and leave nothing that
+// looks complete: an output directory that cannot be created, and a disk that fills up (the
+// partial CSV is pointed at /dev/full, which fails every write with ENOSPC).
+TEST(CliOutput, UncreatableOutputDirectory) {
+  TempDir tmp;
+  const fs::path file = tmp.path() / "a_file";
+  std::ofstream(file) << "x";
+  const CliResult r = runSim({kClosedHover.string(), "--out", (file / "sub").string(), "--quiet"}, tmp);
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "cannot create the output directory")) << r.output;
+}
+
+TEST(CliOutput, DiskFullLeavesNoCompleteLookingFile) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "full";
+  fs::create_directories(out);
+  fs::create_symlink("/dev/full", out / "trajectory.csv.partial");
+  const CliResult r = runSim({kClosedHover.string(), "--out", out.string(), "--quiet"}, tmp);
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "No space left on device")) << r.output;
+  EXPECT_FALSE(fs::exists(out / "trajectory.csv"));
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+}
