@@ -556,3 +556,19 @@ TEST(CliOutput, DiskFullLeavesNoCompleteLookingFile) {
   EXPECT_FALSE(fs::exists(out / "trajectory.csv"));
   EXPECT_FALSE(fs::exists(out / "summary.json"));
 }
+
+// An allocation that cannot be met: the flip passes gimbal lock, where the hybrid's alpha step
+// limit leaves a transient residual of several newtons; with limits.max_residual below it the
+// run stops with exit 3 and check 'allocation'.
+TEST(CliFailure, AllocationResidualBoundStopsTheRun) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "alloc";
+  const CliResult r = runSim({(kScenarioDir / "flip.yaml").string(), "--out", out.string(), "--quiet", "--set",
+                              "limits.max_residual=0.5"},
+                             tmp);
+  ASSERT_EQ(r.code, 3) << r.output;
+  EXPECT_TRUE(contains(r.output, "check 'allocation'")) << r.output;
+  expectValidCsv(out / "trajectory.csv");
+  const std::string json = readFile(out / "summary.json");
+  EXPECT_TRUE(std::regex_search(json, std::regex(R"("check"\s*:\s*"allocation")"))) << json;
+}
