@@ -1,10 +1,10 @@
 #include "morpheus/output.hpp"
 
+#include <fmt/compile.h>
 #include <fmt/format.h>
 
 #include <cerrno>
 #include <cstring>
-#include <iterator>
 #include <stdexcept>
 
 namespace morpheus {
@@ -40,11 +40,12 @@ CsvWriter::~CsvWriter() {
 }
 
 void CsvWriter::row(const double* values) {
-  auto out = std::back_inserter(buffer_);
   const std::size_t n = columns_.size();
+  char text[40];  // shortest round-trip double: at most 24 characters
   for (std::size_t i = 0; i < n; ++i) {
-    fmt::format_to(out, "{}", values[i]);
-    buffer_.push_back(i + 1 == n ? '\n' : ',');
+    char* end = fmt::format_to(text, FMT_COMPILE("{}"), values[i]);
+    *end++ = i + 1 == n ? '\n' : ',';
+    buffer_.append(text, static_cast<std::size_t>(end - text));
   }
   ++rows_;
   if (buffer_.size() >= kFlushBytes) flushBuffer();
