@@ -126,6 +126,15 @@ namespace {
 void check(int flag, const char* what) {
   if (flag != 0) throw std::runtime_error(std::string("SUNDIALS setup failed in ") + what);
 }
+
+// A SUNDIALS context and a state vector holding a valid state (unit quaternion).
+void createContextAndVector(SUNContext& ctx, N_Vector& y) {
+  check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
+  y = N_VNew_Serial(idx::kSize, ctx);
+  if (!y) throw std::runtime_error("N_VNew_Serial failed");
+  N_VConst(0.0, y);
+  NV_Ith_S(y, idx::kQ) = 1.0;
+}
 }  // namespace
 
 Integrator::Integrator(const Model& model, const IntegratorConfig& config) : model_(model), config_(config) {
@@ -134,11 +143,7 @@ Integrator::Integrator(const Model& model, const IntegratorConfig& config) : mod
     erk_ = std::make_unique<Erk>();
     Erk& e = *erk_;
     e.model = &model_;
-    check(SUNContext_Create(nullptr, &e.ctx), "SUNContext_Create");
-    e.y = N_VNew_Serial(idx::kSize, e.ctx);
-    if (!e.y) throw std::runtime_error("N_VNew_Serial failed");
-    N_VConst(0.0, e.y);
-    NV_Ith_S(e.y, idx::kQ) = 1.0;
+    createContextAndVector(e.ctx, e.y);
     e.mem = ERKStepCreate(&Erk::rhsFn, 0.0, e.y, e.ctx);
     if (!e.mem) throw std::runtime_error("ERKStepCreate failed");
     check(ERKStepSetErrHandlerFn(e.mem, &Erk::errFn, &e), "ERKStepSetErrHandlerFn");
@@ -152,11 +157,7 @@ Integrator::Integrator(const Model& model, const IntegratorConfig& config) : mod
   cvode_ = std::make_unique<Cvode>();
   Cvode& c = *cvode_;
   c.model = &model_;
-  check(SUNContext_Create(nullptr, &c.ctx), "SUNContext_Create");
-  c.y = N_VNew_Serial(idx::kSize, c.ctx);
-  if (!c.y) throw std::runtime_error("N_VNew_Serial failed");
-  N_VConst(0.0, c.y);
-  NV_Ith_S(c.y, idx::kQ) = 1.0;
+  createContextAndVector(c.ctx, c.y);
   const bool adams = config_.method == IntegratorMethod::kCvodeAdams;
   c.mem = CVodeCreate(adams ? CV_ADAMS : CV_BDF, c.ctx);
   if (!c.mem) throw std::runtime_error("CVodeCreate failed");
