@@ -2,6 +2,8 @@ add_library(morpheus
   morpheus/yaml_reader.cpp
   morpheus/vehicle.cpp
   morpheus/dynamics.cpp
+  morpheus/actuator_flow.cpp
+  morpheus/nvector_ops.cpp
   morpheus/integrator.cpp
   morpheus/scenario.cpp
   morpheus/simulation.cpp

@@ -443,8 +443,10 @@ void expectValidCsv(const fs::path& csv) {
 TEST(CliFailure, StiffRotorLagFailsTheIntegrator) {
   TempDir tmp;
   const fs::path out = tmp.path() / "stiff";
+  // Integrated numerically (exact_actuators off), a 0.1 us rotor lag is too stiff for Adams.
   const CliResult r = runSim({kClosedHover.string(), "--out", out.string(), "--quiet", "--set",
-                              "vehicle.rotor.time_constant=1e-7", "--set", "initial_state.rpy=[0.1,0,0]"},
+                              "vehicle.rotor.time_constant=1e-7", "--set", "initial_state.rpy=[0.1,0,0]", "--set",
+                              "integrator.exact_actuators=false"},
                              tmp);
   ASSERT_EQ(r.code, 3) << r.output;
   EXPECT_TRUE(contains(r.output, "check 'integrator'")) << r.output;
@@ -453,6 +455,20 @@ TEST(CliFailure, StiffRotorLagFailsTheIntegrator) {
   EXPECT_TRUE(std::regex_search(json, std::regex(R"("status"\s*:\s*"failed")"))) << json;
   EXPECT_TRUE(std::regex_search(json, std::regex(R"("partial"\s*:\s*true)"))) << json;
   EXPECT_TRUE(std::regex_search(json, std::regex(R"("check"\s*:\s*"integrator")"))) << json;
+}
+
+// Solved in closed form (the default), the same stiff lag is no burden: the rotors simply follow
+// their commands almost at once, and the run completes.
+TEST(CliFailure, StiffRotorLagIsExactWithExactActuators) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "stiff_exact";
+  const CliResult r = runSim({kClosedHover.string(), "--out", out.string(), "--quiet", "--set",
+                              "vehicle.rotor.time_constant=1e-7", "--set", "initial_state.rpy=[0.1,0,0]"},
+                             tmp);
+  ASSERT_TRUE(r.code == 0 || r.code == 1) << r.output;
+  const std::string json = readFile(out / "summary.json");
+  EXPECT_TRUE(std::regex_search(json, std::regex(R"("exact_actuators"\s*:\s*true)"))) << json;
+  EXPECT_TRUE(std::regex_search(json, std::regex(R"("partial"\s*:\s*false)"))) << json;
 }
 
 TEST(CliFailure, DivergenceBoundStopsTheRun) {

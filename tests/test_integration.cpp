@@ -1,6 +1,7 @@
-// Two independent integrators agree: CVODE (restarted at every tick with a stop time) against
-// fixed-step RK4 with 100 substeps per tick, on an open-loop manoeuvre whose commands change
-// at every 1 kHz tick.
+// Two independent integrators agree: CVODE and ARKODE (full 37-state integration restarted at
+// every tick with a stop time, or exact actuators with the 13 body states) against fixed-step
+// RK4 on the full state with 100 substeps per tick, on an open-loop manoeuvre whose commands
+// change at every 1 kHz tick.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -48,21 +49,32 @@ TEST(CvodeVsRk4, OpenLoopManoeuvreAgreesWithinMicrometre) {
               ref.x.back()[2], ref.x.back().segment<3>(idx::kW).norm());
   for (IntegratorMethod method :
        {IntegratorMethod::kCvodeAdams, IntegratorMethod::kCvodeBdf, IntegratorMethod::kArkodeErk}) {
-    const auto tr = simulate(manoeuvre(method));  // default tolerances
-    ASSERT_TRUE(tr.ok);
-    ASSERT_EQ(tr.x.size(), ref.x.size());
-    double max_dp = 0.0;
-    for (std::size_t k = 0; k < tr.x.size(); ++k) {
-      max_dp = std::max(max_dp, (tr.x[k].segment<3>(idx::kP) - ref.x[k].segment<3>(idx::kP)).norm());
+    for (bool exact : {true, false}) {
+      Scenario sc = manoeuvre(method);  // default tolerances
+      sc.integrator.exact_actuators = exact;
+      const auto tr = simulate(sc);
+      ASSERT_TRUE(tr.ok);
+      ASSERT_EQ(tr.x.size(), ref.x.size());
+      double max_dp = 0.0;
+      for (std::size_t k = 0; k < tr.x.size(); ++k) {
+        max_dp = std::max(max_dp, (tr.x[k].segment<3>(idx::kP) - ref.x[k].segment<3>(idx::kP)).norm());
+      }
+      std::printf("%s, exact_actuators %d: max |dp| = %.3g m, %.2f RHS/tick, %ld restarts\n", methodName(method), exact,
+                  max_dp, double(tr.stats.rhs_evals) / double(tr.stats.ticks), tr.stats.restarts);
+      EXPECT_LE(max_dp, 1e-6) << methodName(method) << " exact_actuators " << exact;
+      EXPECT_EQ(tr.stats.ticks, 4000);
+      EXPECT_EQ(tr.stats.exact_actuators, exact);
+      // The input changes at every tick: the full-state CVODE restarts at each, ARKODE resets at
+      // each; with exact actuators CVODE keeps one history from start to end.
+      const bool keeps = exact && method != IntegratorMethod::kArkodeErk;
+      EXPECT_EQ(tr.stats.restarts, keeps ? 1 : 4000) << methodName(method) << " exact_actuators " << exact;
+      EXPECT_GT(tr.stats.rhs_evals, tr.stats.ticks);  // statistics accumulate across restarts
     }
-    EXPECT_LE(max_dp, 1e-6) << methodName(method);
-    EXPECT_EQ(tr.stats.ticks, 4000);
-    EXPECT_EQ(tr.stats.restarts, 4000);  // the input changes at every tick
-    EXPECT_GT(tr.stats.rhs_evals, tr.stats.ticks);  // statistics accumulate across restarts
   }
   // CVODE's own first-step estimate at every restart (reuse_initial_step off) meets it too.
   Scenario plain = manoeuvre(IntegratorMethod::kCvodeAdams);
   plain.integrator.reuse_initial_step = false;
+  plain.integrator.exact_actuators = false;  // (with exact actuators there is a single start)
   const auto tr = simulate(plain);
   ASSERT_TRUE(tr.ok);
   double max_dp = 0.0;

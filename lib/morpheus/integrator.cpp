@@ -1,5 +1,7 @@
 #include "morpheus/integrator.hpp"
 
+#include "morpheus/nvector_ops.hpp"
+
 #include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
@@ -8,6 +10,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -35,11 +38,16 @@ const char* methodName(IntegratorMethod m) {
 struct Integrator::Cvode {
   SUNContext ctx = nullptr;
   N_Vector y = nullptr;
+  N_Vector atol = nullptr;  // reduced state: per-component absolute tolerances
   void* mem = nullptr;
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
   SUNNonlinearSolver NLS = nullptr;
   const Model* model = nullptr;
+  int n = idx::kSize;                    // CVODE's state size: idx::kSize, or ridx::kSize when reduced
+  bool reduced = false;                  // exact actuators: y is the reduced body state
+  ActuatorFlow flow;                     // reduced: the actuators over the current tick
+  StateVector x_last;                    // reduced: the full state the last tick returned
   const ActuatorCommand* cmd = nullptr;  // the held input during one advance()
   ActuatorCommand cmd_last;              // the input held over the last tick
   double t_last = 0.0;                   // where the last tick ended
@@ -55,35 +63,45 @@ struct Integrator::Cvode {
     if (NLS) SUNNonlinSolFree(NLS);
     if (LS) SUNLinSolFree(LS);
     if (A) SUNMatDestroy(A);
+    if (atol) N_VDestroy(atol);
     if (y) N_VDestroy(y);
     if (ctx) SUNContext_Free(&ctx);
   }
 
-  static int rhsFn(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
+  static int rhsFn(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
     auto* self = static_cast<Cvode*>(user_data);
-    rhs(*self->model, *self->cmd, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    if (self->reduced) {
+      reducedRhs(*self->model, self->flow, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    } else {
+      rhs(*self->model, *self->cmd, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    }
     return 0;
   }
 
   // Forward-difference Jacobian into CVODE's dense matrix, using CVODE's work vectors: the same
   // as CVODE's internal difference quotient, without the N_Vector it allocates per evaluation.
-  static int jacFn(sunrealtype /*t*/, N_Vector y, N_Vector fy, SUNMatrix J, void* user_data, N_Vector tmp1,
+  static int jacFn(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* user_data, N_Vector tmp1,
                    N_Vector /*tmp2*/, N_Vector /*tmp3*/) {
     auto* self = static_cast<Cvode*>(user_data);
     double* yd = N_VGetArrayPointer(y);
     const double* f0 = N_VGetArrayPointer(fy);
     double* f1 = N_VGetArrayPointer(tmp1);
     const double sqrt_eps = 1.4901161193847656e-08;  // sqrt(DBL_EPSILON)
-    for (int j = 0; j < idx::kSize; ++j) {
+    const int n = self->n;
+    for (int j = 0; j < n; ++j) {
       const double yj = yd[j];
       const double h = sqrt_eps * std::max(std::abs(yj), 1e-3);
       yd[j] = yj + h;
-      rhs(*self->model, *self->cmd, yd, f1);
+      if (self->reduced) {
+        reducedRhs(*self->model, self->flow, t, yd, f1);
+      } else {
+        rhs(*self->model, *self->cmd, yd, f1);
+      }
       yd[j] = yj;
       double* col = SUNDenseMatrix_Column(J, j);
-      for (int i = 0; i < idx::kSize; ++i) col[i] = (f1[i] - f0[i]) / h;
+      for (int i = 0; i < n; ++i) col[i] = (f1[i] - f0[i]) / h;
     }
-    self->jac_rhs_evals += idx::kSize;
+    self->jac_rhs_evals += n;
     return 0;
   }
 
@@ -100,20 +118,28 @@ struct Integrator::Cvode {
 struct Integrator::Erk {
   SUNContext ctx = nullptr;
   N_Vector y = nullptr;
+  N_Vector atol = nullptr;  // reduced state: per-component absolute tolerances
   void* mem = nullptr;
   const Model* model = nullptr;
+  bool reduced = false;  // exact actuators: y is the reduced body state
+  ActuatorFlow flow;
   ActuatorCommand cmd;
   double h_next = 0.0;  // s, the step the previous tick would have taken next
   long base_steps = 0, base_rhs = 0, base_etf = 0;  // ARKODE's counters after the previous tick
   char last_error[512] = {0};
   ~Erk() {
     if (mem) ERKStepFree(&mem);
+    if (atol) N_VDestroy(atol);
     if (y) N_VDestroy(y);
     if (ctx) SUNContext_Free(&ctx);
   }
-  static int rhsFn(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
+  static int rhsFn(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
     auto* self = static_cast<Erk*>(user_data);
-    rhs(*self->model, self->cmd, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    if (self->reduced) {
+      reducedRhs(*self->model, self->flow, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    } else {
+      rhs(*self->model, self->cmd, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    }
     return 0;
   }
   static void errFn(int code, const char* module, const char* function, char* msg, void* data) {
@@ -127,13 +153,26 @@ void check(int flag, const char* what) {
   if (flag != 0) throw std::runtime_error(std::string("SUNDIALS setup failed in ") + what);
 }
 
-// A SUNDIALS context and a state vector holding a valid state (unit quaternion).
-void createContextAndVector(SUNContext& ctx, N_Vector& y) {
+// A SUNDIALS context and a state vector of n entries holding a valid state (unit quaternion;
+// the full and the reduced state have it at the same index).
+void createContextAndVector(SUNContext& ctx, N_Vector& y, int n, bool fast_ops) {
   check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
-  y = N_VNew_Serial(idx::kSize, ctx);
+  y = N_VNew_Serial(n, ctx);
   if (!y) throw std::runtime_error("N_VNew_Serial failed");
+  if (fast_ops) installFastSerialOps(y);  // before any solver clones y
   N_VConst(0.0, y);
   NV_Ith_S(y, idx::kQ) = 1.0;
+}
+// Absolute tolerances of the reduced state: atol for p_W, v_W, q_WB; for L_B = J w_B + h_B
+// (N m s) atol times the smallest principal moment of inertia, so that the bound it puts on
+// w_B is no looser than atol (rad/s) in the full state.
+N_Vector reducedAbsoluteTolerances(const Model& model, double atol, SUNContext ctx) {
+  N_Vector v = N_VNew_Serial(ridx::kSize, ctx);
+  if (!v) throw std::runtime_error("N_VNew_Serial failed");
+  N_VConst(atol, v);
+  const double j_min = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(model.J_B).eigenvalues().minCoeff();
+  for (int k = 0; k < 3; ++k) NV_Ith_S(v, ridx::kL + k) = atol * j_min;
+  return v;
 }
 }  // namespace
 
@@ -143,11 +182,18 @@ Integrator::Integrator(const Model& model, const IntegratorConfig& config) : mod
     erk_ = std::make_unique<Erk>();
     Erk& e = *erk_;
     e.model = &model_;
-    createContextAndVector(e.ctx, e.y);
+    e.reduced = config_.exact_actuators && hasExactActuatorFlow(model_);
+    stats_.exact_actuators = e.reduced;
+    createContextAndVector(e.ctx, e.y, e.reduced ? ridx::kSize : idx::kSize, config_.fast_vector_ops);
     e.mem = ERKStepCreate(&Erk::rhsFn, 0.0, e.y, e.ctx);
     if (!e.mem) throw std::runtime_error("ERKStepCreate failed");
     check(ERKStepSetErrHandlerFn(e.mem, &Erk::errFn, &e), "ERKStepSetErrHandlerFn");
-    check(ERKStepSStolerances(e.mem, config_.rtol, config_.atol), "ERKStepSStolerances");
+    if (e.reduced) {
+      e.atol = reducedAbsoluteTolerances(model_, config_.atol, e.ctx);
+      check(ERKStepSVtolerances(e.mem, config_.rtol, e.atol), "ERKStepSVtolerances");
+    } else {
+      check(ERKStepSStolerances(e.mem, config_.rtol, config_.atol), "ERKStepSStolerances");
+    }
     check(ERKStepSetUserData(e.mem, &e), "ERKStepSetUserData");
     check(ERKStepSetTableNum(e.mem, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum");
     check(ERKStepSetMaxNumSteps(e.mem, config_.max_steps), "ERKStepSetMaxNumSteps");
@@ -157,13 +203,21 @@ Integrator::Integrator(const Model& model, const IntegratorConfig& config) : mod
   cvode_ = std::make_unique<Cvode>();
   Cvode& c = *cvode_;
   c.model = &model_;
-  createContextAndVector(c.ctx, c.y);
+  c.reduced = config_.exact_actuators && hasExactActuatorFlow(model_);
+  c.n = c.reduced ? ridx::kSize : idx::kSize;
+  stats_.exact_actuators = c.reduced;
+  createContextAndVector(c.ctx, c.y, c.n, config_.fast_vector_ops);
   const bool adams = config_.method == IntegratorMethod::kCvodeAdams;
   c.mem = CVodeCreate(adams ? CV_ADAMS : CV_BDF, c.ctx);
   if (!c.mem) throw std::runtime_error("CVodeCreate failed");
   check(CVodeSetErrHandlerFn(c.mem, &Cvode::errFn, &c), "CVodeSetErrHandlerFn");
   check(CVodeInit(c.mem, &Cvode::rhsFn, 0.0, c.y), "CVodeInit");
-  check(CVodeSStolerances(c.mem, config_.rtol, config_.atol), "CVodeSStolerances");
+  if (c.reduced) {
+    c.atol = reducedAbsoluteTolerances(model_, config_.atol, c.ctx);
+    check(CVodeSVtolerances(c.mem, config_.rtol, c.atol), "CVodeSVtolerances");
+  } else {
+    check(CVodeSStolerances(c.mem, config_.rtol, config_.atol), "CVodeSStolerances");
+  }
   check(CVodeSetUserData(c.mem, &c), "CVodeSetUserData");
   check(CVodeSetMaxNumSteps(c.mem, config_.max_steps), "CVodeSetMaxNumSteps");
   if (config_.max_step > 0.0) check(CVodeSetMaxStep(c.mem, config_.max_step), "CVodeSetMaxStep");
@@ -173,7 +227,7 @@ Integrator::Integrator(const Model& model, const IntegratorConfig& config) : mod
     if (!c.NLS) throw std::runtime_error("SUNNonlinSol_FixedPoint failed");
     check(CVodeSetNonlinearSolver(c.mem, c.NLS), "CVodeSetNonlinearSolver");
   } else {
-    c.A = SUNDenseMatrix(idx::kSize, idx::kSize, c.ctx);
+    c.A = SUNDenseMatrix(c.n, c.n, c.ctx);
     c.LS = SUNLinSol_Dense(c.y, c.A, c.ctx);
     if (!c.A || !c.LS) throw std::runtime_error("dense linear solver creation failed");
     check(CVodeSetLinearSolver(c.mem, c.LS, c.A), "CVodeSetLinearSolver");
@@ -182,6 +236,10 @@ Integrator::Integrator(const Model& model, const IntegratorConfig& config) : mod
 }
 
 Integrator::~Integrator() = default;
+
+bool Integrator::keepsHistoryAcrossInputChanges() const {
+  return cvode_ && cvode_->reduced && config_.continue_history;
+}
 
 bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, StateVector& x) {
   ++stats_.ticks;
@@ -208,18 +266,27 @@ bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, State
 
   Cvode& c = *cvode_;
   double* y = N_VGetArrayPointer(c.y);
-  // Continue CVODE's history when nothing jumped: same held input (bitwise), the state as CVODE
-  // left it, and t0 where the last tick ended. Otherwise restart (reinit) at t0.
+  // Continue CVODE's history when nothing jumped: t0 where the last tick ended, the state as
+  // the last tick left it, and (full state only) the same held input, bitwise. With exact
+  // actuators a new input does not make the body right-hand side jump (actuator_flow.hpp).
+  // Otherwise restart (reinit) at t0.
   bool same_state = c.initialized && t0 == c.t_last;
-  if (same_state) {
-    same_state = sameCommand(cmd, c.cmd_last);
+  if (c.reduced) {
+    for (int k = 0; same_state && k < idx::kSize; ++k) same_state = c.x_last[k] == x[k];
+    c.flow.begin(model_, cmd, x.data(), t0);
+  } else {
+    if (same_state) same_state = sameCommand(cmd, c.cmd_last);
+    for (int k = 0; same_state && k < idx::kSize; ++k) same_state = y[k] == x[k];
   }
-  for (int k = 0; same_state && k < idx::kSize; ++k) same_state = y[k] == x[k];
   c.cmd_last = cmd;
   c.cmd = &c.cmd_last;
   int flag = CV_SUCCESS;
   if (!same_state || !config_.continue_history) {
-    for (int k = 0; k < idx::kSize; ++k) y[k] = x[k];
+    if (c.reduced) {
+      toReduced(model_, x.data(), y);
+    } else {
+      for (int k = 0; k < idx::kSize; ++k) y[k] = x[k];
+    }
     flag = CVodeReInit(c.mem, t0, c.y);
     // CVODE's own first-step estimate (cvHin) costs several RHS evaluations and norms at every
     // restart; the first step that the previous restart actually took is a good guess, and the
@@ -267,7 +334,12 @@ bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, State
     std::free(name);
     return false;
   }
-  for (int k = 0; k < idx::kSize; ++k) x[k] = y[k];
+  if (c.reduced) {
+    fromReduced(model_, c.flow, t1, y, x.data());
+    c.x_last = x;
+  } else {
+    for (int k = 0; k < idx::kSize; ++k) x[k] = y[k];
+  }
   return true;
 }
 
@@ -275,7 +347,12 @@ bool Integrator::advanceErk(double t0, double t1, const ActuatorCommand& cmd, St
   Erk& e = *erk_;
   e.cmd = cmd;
   double* y = N_VGetArrayPointer(e.y);
-  for (int k = 0; k < idx::kSize; ++k) y[k] = x[k];
+  if (e.reduced) {
+    e.flow.begin(model_, cmd, x.data(), t0);
+    toReduced(model_, x.data(), y);
+  } else {
+    for (int k = 0; k < idx::kSize; ++k) y[k] = x[k];
+  }
   int flag = ERKStepReset(e.mem, t0, e.y);  // keeps every option; the counters run on
   ++stats_.restarts;
   if (flag == ARK_SUCCESS && e.h_next > 0.0) flag = ERKStepSetInitStep(e.mem, std::min(e.h_next, t1 - t0));
@@ -298,7 +375,11 @@ bool Integrator::advanceErk(double t0, double t1, const ActuatorCommand& cmd, St
     error_ = std::string("ARKODE ERKStep failed (flag ") + std::to_string(flag) + "): " + e.last_error;
     return false;
   }
-  for (int k = 0; k < idx::kSize; ++k) x[k] = y[k];
+  if (e.reduced) {
+    fromReduced(model_, e.flow, t1, y, x.data());
+  } else {
+    for (int k = 0; k < idx::kSize; ++k) x[k] = y[k];
+  }
   return true;
 }
 

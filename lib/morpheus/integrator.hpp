@@ -13,6 +13,7 @@
 #include <memory>
 #include <string>
 
+#include "morpheus/actuator_flow.hpp"
 #include "morpheus/dynamics.hpp"
 
 namespace morpheus {
@@ -23,8 +24,10 @@ const char* methodName(IntegratorMethod m);
 
 struct IntegratorConfig {
   IntegratorMethod method = IntegratorMethod::kCvodeAdams;
-  double rtol = 1e-9;          // CVODE relative tolerance
-  double atol = 1e-9;          // CVODE absolute tolerance (every state component)
+  double rtol = 1e-10;         // CVODE/ARKODE relative tolerance
+  double atol = 1e-10;         // absolute tolerance of every state component in SI units; with
+                               // exact actuators L_B's is atol times the smallest principal
+                               // moment of inertia (the same bound on w_B)
   double max_step = 0.0;       // s, CVODE maximum internal step; 0 = no limit beyond the tick
   long max_steps = 5000;       // CVODE internal steps allowed per tick
   int substeps = 10;           // RK4 steps per tick
@@ -34,6 +37,15 @@ struct IntegratorConfig {
   // Start each restart with the first step the previous restart took instead of CVODE's
   // estimate (saves its step-size search; the error test still applies).
   bool reuse_initial_step = true;
+  // CVODE and ARKODE: solve the first-order actuator lags in closed form within each tick and
+  // integrate only the 13 body states, with the total angular momentum in place of w_B
+  // (actuator_flow.hpp). The body right-hand side is then continuous across ticks, so CVODE
+  // keeps its history when the held command changes. Ignored (full 37-state integration) for
+  // second-order servos and ideal actuators; RK4 always integrates the full state.
+  bool exact_actuators = true;
+  // Serial N_Vector kernels compiled here instead of Debian's unoptimised ones (nvector_ops.hpp).
+  // Not a scenario key: it changes speed only (tests and benchmarks compare the two).
+  bool fast_vector_ops = true;
 };
 
 struct IntegratorStats {
@@ -44,6 +56,7 @@ struct IntegratorStats {
   long nonlinear_failures = 0; // nonlinear-solver convergence failures
   long jacobian_evals = 0;     // BDF only
   long restarts = 0;           // CVODE reinitialisations (input or state changed at a tick)
+  bool exact_actuators = false;  // the reduced, exact-actuator formulation was used
 };
 
 class Integrator {
@@ -60,6 +73,10 @@ class Integrator {
   const IntegratorStats& stats() const { return stats_; }
   const std::string& error() const { return error_; }
   const IntegratorConfig& config() const { return config_; }
+  // True if a change of the held command does not interrupt the integrator's history (exact
+  // actuators with CVODE): the caller should then leave the state alone at such ticks (no
+  // quaternion renormalisation unless it has drifted), since any change of it forces a restart.
+  bool keepsHistoryAcrossInputChanges() const;
 
  private:
   struct Cvode;

@@ -402,6 +402,7 @@ void readIntegrator(MapReader& top, Scenario& s) {
   r.nonNegative("max_step", s.integrator.max_step);
   r.boolean("continue_history", s.integrator.continue_history);
   r.boolean("reuse_initial_step", s.integrator.reuse_initial_step);
+  r.boolean("exact_actuators", s.integrator.exact_actuators);
   if (YAML::Node m = r.get("max_steps")) {
     const long long v = readInteger(m, r.childPath("max_steps"), src);
     if (v < 1 || v > 100000000) failAt(m, r.childPath("max_steps"), src, "expected an integer in [1, 1e8]");

@@ -53,8 +53,13 @@ void Simulation::closedLoopCommand() {
 }
 
 bool Simulation::prepareTick() {
+  // The command changes at (nearly) every tick in closed loop. Renormalising q_WB there is free
+  // when the integrator restarts at such a tick anyway; when it keeps its history across them
+  // (exact actuators), q_WB is renormalised only once it drifts (applyTick).
+  const bool restarts_on_change = !integrator_.keepsHistoryAcrossInputChanges();
   if (allocator_) {
-    x_.segment<4>(idx::kQ).normalize();  // the command changes at every tick in closed loop
+    const double qn = x_.segment<4>(idx::kQ).norm();
+    if (restarts_on_change || std::abs(qn - 1.0) > kQuaternionNormTolerance) x_.segment<4>(idx::kQ) /= qn;
     closedLoopCommand();
     const bool finite = wrench_cmd_.f_B.allFinite() && wrench_cmd_.tau_B.allFinite() && cmd_.alpha.allFinite() &&
                         cmd_.beta.allFinite() && cmd_.omega.allFinite();
@@ -65,13 +70,13 @@ bool Simulation::prepareTick() {
                         : std::string("allocation failed: non-finite desired wrench or actuator command");
       return false;
     }
-    applyTick(model_, cmd_, x_, true);
+    applyTick(model_, cmd_, x_, false);  // q_WB is done; ideal actuators snap to the command
     return true;
   }
   const ActuatorCommand next = scenario_.schedule.at(time());
   const bool changed = k_ == 0 || !sameCommand(next, cmd_);
   cmd_ = next;
-  applyTick(model_, cmd_, x_, changed);
+  applyTick(model_, cmd_, x_, changed && restarts_on_change);
   return true;
 }
 
@@ -316,6 +321,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
                      {"substeps", s.integrator.substeps},
                      {"continue_history", s.integrator.continue_history},
                      {"reuse_initial_step", s.integrator.reuse_initial_step},
+                     {"exact_actuators", st.exact_actuators},
                      {"ticks", st.ticks},
                      {"restarts", st.restarts},
                      {"steps", st.steps},

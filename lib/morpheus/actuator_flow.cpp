@@ -1,0 +1,200 @@
+#include "morpheus/actuator_flow.hpp"
+
+#include <cmath>
+
+namespace morpheus {
+
+static_assert(ridx::kP == idx::kP && ridx::kV == idx::kV && ridx::kQ == idx::kQ && ridx::kL == idx::kW,
+              "p_W, v_W, q_WB share their indices in the full and the reduced state");
+static_assert(idx::kBeta == idx::kAlpha + 4, "servo channels 4..7 are the betas");
+
+bool hasExactActuatorFlow(const Model& m) {
+  return !m.ideal_actuators && m.params.servo.response == ServoResponse::kFirstOrder;
+}
+
+void ActuatorFlow::begin(const Model& m, const ActuatorCommand& cmd, const double* x, double t0) {
+  t0_ = t0;
+  inv_tm_ = 1.0 / m.params.rotor.time_constant;
+  ts_ = m.params.servo.time_constant;
+  inv_ts_ = 1.0 / ts_;
+  rate_ = m.params.servo.rate_max;
+  for (int j = 0; j < kNumRotors; ++j) {
+    rotor_c_[j] = cmd.omega[j];
+    rotor_d_[j] = x[idx::kOmega + j] - cmd.omega[j];
+  }
+  for (int k = 0; k < kNumServos; ++k) {
+    const double a0 = x[idx::kAlpha + k];  // kBeta = kAlpha + 4: channels 4..7 are the betas
+    const double c = k < 4 ? cmd.alpha[k] : cmd.beta[k - 4];
+    const double d0 = c - a0;
+    servo_c_[k] = c;
+    servo_a0_[k] = a0;
+    sin_c_[k] = std::sin(c);
+    cos_c_[k] = std::cos(c);
+    servo_d0_[k] = d0;
+    if (std::abs(d0) > rate_ * ts_) {
+      servo_s_[k] = d0 > 0.0 ? 1.0 : -1.0;
+      servo_t1_[k] = (std::abs(d0) - rate_ * ts_) / rate_;
+      sin_a0_[k] = std::sin(a0);  // only the rate-limited segment starts from a0
+      cos_a0_[k] = std::cos(a0);
+    } else {
+      servo_s_[k] = 0.0;
+      servo_t1_[k] = 0.0;
+    }
+  }
+}
+
+inline void ActuatorFlow::servoAt(int k, double tau, double e_ts, double& a, double& a_dot) const {
+  const double s = servo_s_[k];
+  if (s == 0.0) {
+    a = servo_c_[k] - servo_d0_[k] * e_ts;
+    a_dot = servo_d0_[k] * e_ts * inv_ts_;
+  } else if (tau <= servo_t1_[k]) {
+    a = servo_a0_[k] + s * rate_ * tau;
+    a_dot = s * rate_;
+  } else {
+    const double e = std::exp(-(tau - servo_t1_[k]) * inv_ts_);
+    a = servo_c_[k] - s * rate_ * ts_ * e;
+    a_dot = s * rate_ * e;
+  }
+}
+
+void sinCosSmall(double a, double& s, double& c) {
+  if (std::abs(a) > 0.25) {
+    s = std::sin(a);
+    c = std::cos(a);
+    return;
+  }
+  // Taylor series in Horner form to a^13 (sin) and a^14 (cos): the first omitted terms are
+  // a^15/15! < 7e-22 and a^16/16! < 2e-23 at |a| = 0.25.
+  const double x = a * a;
+  s = a * (1.0 + x * (-1.0 / 6 + x * (1.0 / 120 + x * (-1.0 / 5040 + x * (1.0 / 362880 + x * (-1.0 / 39916800 + x * (1.0 / 6227020800)))))));
+  c = 1.0 + x * (-0.5 + x * (1.0 / 24 + x * (-1.0 / 720 + x * (1.0 / 40320 + x * (-1.0 / 3628800 + x * (1.0 / 479001600 + x * (-1.0 / 87178291200)))))));
+}
+
+// sin and cos of the servo angle at tau: a = c - delta (exponential segments) or a = a0 + delta
+// (rate-limited segment), with sin/cos of c and a0 taken at begin().
+inline void ActuatorFlow::servoTrig(int k, double tau, double e_ts, double& s, double& c) const {
+  const double sg = servo_s_[k];
+  double sd = 0.0, cd = 1.0;
+  if (sg == 0.0 || tau > servo_t1_[k]) {
+    const double delta = sg == 0.0 ? servo_d0_[k] * e_ts : sg * rate_ * ts_ * std::exp(-(tau - servo_t1_[k]) * inv_ts_);
+    sinCosSmall(delta, sd, cd);
+    s = sin_c_[k] * cd - cos_c_[k] * sd;  // sin(c - delta)
+    c = cos_c_[k] * cd + sin_c_[k] * sd;  // cos(c - delta)
+  } else {
+    sinCosSmall(sg * rate_ * tau, sd, cd);
+    s = sin_a0_[k] * cd + cos_a0_[k] * sd;  // sin(a0 + delta)
+    c = cos_a0_[k] * cd - sin_a0_[k] * sd;
+  }
+}
+
+void ActuatorFlow::trigAt(double t, double* sin_alpha, double* cos_alpha, double* sin_beta, double* cos_beta,
+                          double* omega) const {
+  const double tau = t - t0_;
+  const double e_tm = std::exp(-tau * inv_tm_);
+  const double e_ts = std::exp(-tau * inv_ts_);
+  for (int j = 0; j < kNumRotors; ++j) omega[j] = rotor_c_[j] + rotor_d_[j] * e_tm;
+  for (int k = 0; k < 4; ++k) servoTrig(k, tau, e_ts, sin_alpha[k], cos_alpha[k]);
+  for (int k = 0; k < 4; ++k) servoTrig(4 + k, tau, e_ts, sin_beta[k], cos_beta[k]);
+}
+
+void ActuatorFlow::at(double t, double* alpha, double* beta, double* omega) const {
+  const double tau = t - t0_;
+  const double e_tm = std::exp(-tau * inv_tm_);
+  const double e_ts = std::exp(-tau * inv_ts_);
+  for (int j = 0; j < kNumRotors; ++j) omega[j] = rotor_c_[j] + rotor_d_[j] * e_tm;
+  double unused = 0.0;
+  for (int k = 0; k < 4; ++k) servoAt(k, tau, e_ts, alpha[k], unused);
+  for (int k = 0; k < 4; ++k) servoAt(4 + k, tau, e_ts, beta[k], unused);
+}
+
+void ActuatorFlow::rates(double t, double* alpha_dot, double* beta_dot, double* omega_dot) const {
+  const double tau = t - t0_;
+  const double e_tm = std::exp(-tau * inv_tm_);
+  const double e_ts = std::exp(-tau * inv_ts_);
+  for (int j = 0; j < kNumRotors; ++j) omega_dot[j] = -rotor_d_[j] * e_tm * inv_tm_;
+  double unused = 0.0;
+  for (int k = 0; k < 4; ++k) servoAt(k, tau, e_ts, unused, alpha_dot[k]);
+  for (int k = 0; k < 4; ++k) servoAt(4 + k, tau, e_ts, unused, beta_dot[k]);
+}
+
+void ActuatorFlow::writeState(double t, double* x) const {
+  at(t, x + idx::kAlpha, x + idx::kBeta, x + idx::kOmega);
+  for (int k = 0; k < kNumServos; ++k) x[idx::kAlphaRate + k] = 0.0;  // unused by first-order servos
+}
+
+namespace {
+
+// Thrust, lever and drag torques, and rotor momentum of the four arms at the given actuator states.
+struct ArmSums {
+  Eigen::Vector3d f_B = Eigen::Vector3d::Zero();    // N
+  Eigen::Vector3d tau_B = Eigen::Vector3d::Zero();  // N m, lever arms + drag reaction
+  Eigen::Vector3d h_B = Eigen::Vector3d::Zero();    // N m s
+};
+
+// u_i = [sin a cos b, -sin b, cos a cos b] from the sines and cosines of the gimbal angles.
+inline ArmSums armSums(const Model& m, const double* sa, const double* ca, const double* sb, const double* cb,
+                       const double* omega) {
+  const double ct = m.params.rotor.thrust_coefficient;
+  const double cq = m.params.rotor.drag_coefficient;
+  const double Ir = m.params.rotor.inertia;
+  ArmSums s;
+  for (int i = 0; i < kNumArms; ++i) {
+    const Eigen::Vector3d u(sa[i] * cb[i], -sb[i], ca[i] * cb[i]);
+    const double Wu = omega[2 * i], Wl = omega[2 * i + 1];  // s = +1 upper, -1 lower
+    const Eigen::Vector3d t_B = (ct * (Wu * Wu + Wl * Wl)) * u;
+    s.f_B += t_B;
+    s.tau_B += m.p_BA[i].cross(t_B) - (cq * (Wu * Wu - Wl * Wl)) * u;
+    s.h_B += (Ir * (Wu - Wl)) * u;
+  }
+  return s;
+}
+
+}  // namespace
+
+Eigen::Vector3d rotorMomentum(const Model& m, const double* x) {
+  double sa[4], ca[4], sb[4], cb[4];
+  for (int i = 0; i < 4; ++i) {
+    sa[i] = std::sin(x[idx::kAlpha + i]);
+    ca[i] = std::cos(x[idx::kAlpha + i]);
+    sb[i] = std::sin(x[idx::kBeta + i]);
+    cb[i] = std::cos(x[idx::kBeta + i]);
+  }
+  return armSums(m, sa, ca, sb, cb, x + idx::kOmega).h_B;
+}
+
+void reducedRhs(const Model& m, const ActuatorFlow& flow, double t, const double* y, double* ydot) {
+  double sa[4], ca[4], sb[4], cb[4], omega[8];
+  flow.trigAt(t, sa, ca, sb, cb, omega);
+  const ArmSums s = armSums(m, sa, ca, sb, cb, omega);
+  const double qw = y[ridx::kQ], qx = y[ridx::kQ + 1], qy = y[ridx::kQ + 2], qz = y[ridx::kQ + 3];
+  const Eigen::Quaterniond q_WB(qw, qx, qy, qz);
+  const Eigen::Map<const Eigen::Vector3d> L_B(y + ridx::kL);
+  const Eigen::Vector3d w_B = m.J_B_inv * (L_B - s.h_B);
+  Eigen::Map<Eigen::Vector3d>(ydot + ridx::kP) = Eigen::Map<const Eigen::Vector3d>(y + ridx::kV);
+  // As in rhs(): rotate with the normalised quaternion.
+  Eigen::Map<Eigen::Vector3d>(ydot + ridx::kV) = m.g_W + q_WB.normalized() * s.f_B / m.mass;
+  const double wx = w_B.x(), wy = w_B.y(), wz = w_B.z();
+  ydot[ridx::kQ + 0] = 0.5 * (-qx * wx - qy * wy - qz * wz);
+  ydot[ridx::kQ + 1] = 0.5 * (qw * wx + qy * wz - qz * wy);
+  ydot[ridx::kQ + 2] = 0.5 * (qw * wy + qz * wx - qx * wz);
+  ydot[ridx::kQ + 3] = 0.5 * (qw * wz + qx * wy - qy * wx);
+  Eigen::Map<Eigen::Vector3d>(ydot + ridx::kL) = s.tau_B - w_B.cross(L_B);
+}
+
+void toReduced(const Model& m, const double* x, double* y) {
+  for (int k = 0; k < 10; ++k) y[k] = x[k];  // p_W, v_W, q_WB share their indices
+  const Eigen::Vector3d L_B = m.J_B * Eigen::Map<const Eigen::Vector3d>(x + idx::kW) + rotorMomentum(m, x);
+  Eigen::Map<Eigen::Vector3d>(y + ridx::kL) = L_B;
+}
+
+void fromReduced(const Model& m, const ActuatorFlow& flow, double t, const double* y, double* x) {
+  for (int k = 0; k < 10; ++k) x[k] = y[k];
+  flow.writeState(t, x);
+  double sa[4], ca[4], sb[4], cb[4], omega[8];
+  flow.trigAt(t, sa, ca, sb, cb, omega);
+  const Eigen::Vector3d h_B = armSums(m, sa, ca, sb, cb, omega).h_B;
+  Eigen::Map<Eigen::Vector3d>(x + idx::kW) = m.J_B_inv * (Eigen::Map<const Eigen::Vector3d>(y + ridx::kL) - h_B);
+}
+
+}  // namespace morpheus
