@@ -134,16 +134,18 @@ AllocationResult Allocator::allocate(const Vector6& w_d, const StateVector& x, c
       res.lock_blend = std::max(res.lock_blend, s[i]);
     }
   }
-  Matrix12x6 Nw;
+  // Weighted minimum norm: t = W^-1 M^T (M W^-1 M^T)^-1 w, applied by solves with one LDLT
+  // factorisation rather than by forming the 12 x 6 matrix.
+  Matrix12x6 WMt;
+  Eigen::LDLT<Eigen::Matrix<double, 6, 6>> A_ldlt;
   if (weighted) {
     // Penalise each locked arm's x component: yaw then comes from differential thrust along
     // y_B; a force along x_B, which has no alternative, is still allocated.
-    Eigen::Matrix<double, 12, 12> Winv = Eigen::Matrix<double, 12, 12>::Identity();
-    for (int i = 0; i < 4; ++i) Winv(3 * i, 3 * i) = 1.0 / (1.0 + config_.lock_penalty * s[i]);
-    const Eigen::Matrix<double, 12, 6> WMt = Winv * M_.transpose();
-    const Eigen::Matrix<double, 6, 6> A = M_ * WMt;
-    Nw = WMt * A.ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
-    t0 = Nw * w_d;
+    Vector12 winv = Vector12::Ones();
+    for (int i = 0; i < 4; ++i) winv[3 * i] = 1.0 / (1.0 + config_.lock_penalty * s[i]);
+    WMt = winv.asDiagonal() * M_.transpose();
+    A_ldlt.compute(M_ * WMt);
+    t0 = WMt * A_ldlt.solve(w_d);
   }
   // 3. Saturation.
   Vector12 t = t0;
@@ -154,8 +156,8 @@ AllocationResult Allocator::allocate(const Vector6& w_d, const StateVector& x, c
     Vector6 wf = w_d, wt = w_d;
     wf.tail<3>().setZero();
     wt.head<3>().setZero();
-    const Vector12 a = weighted ? Vector12(Nw * wf) : Vector12(N_ * wf);
-    const Vector12 b = weighted ? Vector12(Nw * wt) : Vector12(N_ * wt);
+    const Vector12 a = weighted ? Vector12(WMt * A_ldlt.solve(wf)) : Vector12(N_ * wf);
+    const Vector12 b = weighted ? Vector12(WMt * A_ldlt.solve(wt)) : Vector12(N_ * wt);
     if (config_.saturation == SaturationStrategy::kScaleWrench) {
       const double k = t_max_ / worst;
       t = k * t0;

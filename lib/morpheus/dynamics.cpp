@@ -81,9 +81,12 @@ BodyWrench bodyWrench(const Model& m, const double* x, const double* xdot) {
   BodyWrench wr;
   for (int i = 0; i < kNumArms; ++i) {
     const double a = x[idx::kAlpha + i], b = x[idx::kBeta + i];
-    const Eigen::Vector3d u = thrustDirection(a, b);
-    const Eigen::Vector3d u_dot =
-        thrustDirectionDAlpha(a, b) * xdot[idx::kAlpha + i] + thrustDirectionDBeta(a, b) * xdot[idx::kBeta + i];
+    const double sa = std::sin(a), ca = std::cos(a), sb = std::sin(b), cb = std::cos(b);
+    // u and its partials as in thrustDirection, thrustDirectionDAlpha and thrustDirectionDBeta
+    // (one sin/cos per angle instead of three).
+    const Eigen::Vector3d u(sa * cb, -sb, ca * cb);
+    const double ad = xdot[idx::kAlpha + i], bd = xdot[idx::kBeta + i];
+    const Eigen::Vector3d u_dot(ca * cb * ad - sa * sb * bd, -cb * bd, -sa * cb * ad - ca * sb * bd);
     double thrust = 0.0, drag_axial = 0.0, h_axial = 0.0, h_axial_dot = 0.0;
     for (int k = 0; k < 2; ++k) {
       const int j = 2 * i + k;
