@@ -18,6 +18,7 @@ find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode arkode nvecserial)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
 
 set(MORPHEUS_WARNINGS -Wall -Wextra -Wpedantic)
 

@@ -16,5 +16,5 @@ target_include_directories(morpheus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(morpheus PRIVATE ${MORPHEUS_WARNINGS})
 target_compile_definitions(morpheus PUBLIC MORPHEUS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(morpheus
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE yaml-cpp SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial fmt::fmt nlohmann_json::nlohmann_json)

@@ -19,7 +19,15 @@ void linearSum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z)
   const sunindextype n = len(x);
   const sunrealtype *xd = dat(x), *yd = dat(y);
   sunrealtype* zd = dat(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
+  // CVODE's predictor and its undo (cvPredict, cvRestore) are sums and differences with
+  // a = 1, b = +-1: the same values as the general line (1 * x is exact), one multiply less.
+  if (a == 1.0 && b == 1.0) {
+    for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] + yd[i];
+  } else if (a == 1.0 && b == -1.0) {
+    for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] - yd[i];
+  } else {
+    for (sunindextype i = 0; i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
+  }
 }
 
 void constant(sunrealtype c, N_Vector z) {

@@ -2,8 +2,13 @@
 // written to "NAME.partial" in the same directory and renamed to NAME when it is complete.
 #pragma once
 
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
 #include <cstdio>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
 #include <string>
 #include <vector>
 
@@ -17,9 +22,16 @@ class OutputError : public std::runtime_error {
 
 // Streaming CSV writer: fixed columns, rows of doubles formatted shortest-round-trip with fmt,
 // buffered in memory and written in blocks. Memory use is independent of the number of rows.
+//
+// In the background mode (the default) row() only copies the values into a fixed ring of
+// kRingRows rows; a writer thread formats and writes them, so that formatting (about 3 us per
+// 60-column row) is off the simulation thread. row() waits only if the ring is full. A write
+// failure seen by the writer thread is thrown as OutputError by the next row() or by finish().
+// Nothing allocates after construction, in either thread.
 class CsvWriter {
  public:
-  CsvWriter(std::string final_path, std::vector<std::string> columns);
+  static constexpr std::size_t kRingRows = 1024;
+  CsvWriter(std::string final_path, std::vector<std::string> columns, bool background = true);
   ~CsvWriter();  // an unfinished writer leaves NAME.partial behind (never NAME)
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
@@ -32,13 +44,28 @@ class CsvWriter {
   long rows() const { return rows_; }
 
  private:
-  void flushBuffer();
+  void formatRow(const double* values);  // into buffer_, flushing it when full
+  bool flushBuffer();                    // false on a write error (errno set)
+  void writerLoop();
+  void stopWriter();
+  [[noreturn]] void throwWriteError();
   std::string final_path_;
   std::string partial_path_;
   std::vector<std::string> columns_;
   std::FILE* file_ = nullptr;
-  std::string buffer_;
+  std::string buffer_;  // formatted text not yet written (writer thread only, once started)
   long rows_ = 0;
+  // Background mode: a single-producer single-consumer ring of rows.
+  bool background_ = false;
+  std::vector<double> ring_;
+  std::atomic<std::uint64_t> head_{0};  // rows produced (simulation thread)
+  std::atomic<std::uint64_t> tail_{0};  // rows consumed (writer thread)
+  std::atomic<bool> done_{false};       // no more rows: drain and stop
+  std::atomic<bool> failed_{false};     // a write failed; write_errno_ holds errno
+  int write_errno_ = 0;
+  std::mutex mutex_;
+  std::condition_variable data_cv_, space_cv_;
+  std::thread writer_;
 };
 
 // Write `content` to `path` atomically (temporary file + rename).
