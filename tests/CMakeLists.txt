@@ -6,6 +6,9 @@ add_executable(morpheus_tests
   test_cli.cpp
   test_allocation.cpp
   test_control.cpp
+  test_nvector_ops.cpp
+  test_actuator_flow.cpp
+  test_output.cpp
 )
 target_compile_options(morpheus_tests PRIVATE ${MORPHEUS_WARNINGS})
 target_link_libraries(morpheus_tests PRIVATE morpheus GTest::gtest_main yaml-cpp)

@@ -3,7 +3,9 @@
 #include <fmt/compile.h>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <chrono>
 #include <cstring>
 #include <stdexcept>
@@ -63,11 +65,91 @@ void CsvWriter::throwWriteError() {
   throw OutputError(sysError("write failed", partial_path_));
 }
 
+namespace {
+// "00".."99"
+constexpr char kDigitPairs[] =
+    "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+    "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+    "8081828384858687888990919293949596979899";
+}  // namespace
+
+char* formatShortest(double v, char* p) {
+  if (!std::isfinite(v)) {  // as fmt: "nan", "-nan", "inf", "-inf"
+    if (std::signbit(v)) *p++ = '-';
+    return std::copy_n(std::isnan(v) ? "nan" : "inf", 3, p);
+  }
+  if (std::signbit(v)) {
+    *p++ = '-';
+    v = -v;
+  }
+  if (v == 0.0) {
+    *p++ = '0';
+    return p;
+  }
+  // The shortest decimal significand s and exponent e with s 10^e round-tripping to v (Dragonbox,
+  // the algorithm behind fmt's "{}"), then fmt's layout for it.
+  const auto dec = fmt::detail::dragonbox::to_decimal(v);
+  // The significand has at most 17 digits: write it as 9 + 8 digits with independent 32-bit
+  // divisions (short dependency chains), then skip the leading zeros.
+  const std::uint64_t s = dec.significand;
+  char digits[24];
+  const auto hi = static_cast<std::uint32_t>(s / 100000000u);
+  const auto lo = static_cast<std::uint32_t>(s % 100000000u);
+  auto write4 = [](std::uint32_t x, char* out) {  // exactly 4 digits of x < 10000
+    const std::uint32_t a = x / 100, b = x % 100;
+    out[0] = kDigitPairs[2 * a];
+    out[1] = kDigitPairs[2 * a + 1];
+    out[2] = kDigitPairs[2 * b];
+    out[3] = kDigitPairs[2 * b + 1];
+  };
+  digits[0] = static_cast<char>('0' + hi / 100000000u);
+  write4((hi / 10000u) % 10000u, digits + 1);
+  write4(hi % 10000u, digits + 5);
+  write4(lo / 10000u, digits + 9);
+  write4(lo % 10000u, digits + 13);
+  const char* d = digits;
+  const char* const digits_end = digits + 17;
+  while (*d == '0') ++d;  // s > 0: at least one nonzero digit
+  const int n = static_cast<int>(digits_end - d);
+  const int e = dec.exponent;
+  const int lead = e + n - 1;  // decimal exponent of the leading digit
+  if (lead < -4 || lead >= 16) {
+    *p++ = d[0];
+    if (n > 1) {
+      *p++ = '.';
+      p = std::copy_n(d + 1, n - 1, p);
+    }
+    *p++ = 'e';
+    int x = lead;
+    *p++ = x < 0 ? '-' : '+';
+    if (x < 0) x = -x;
+    if (x >= 100) {
+      *p++ = static_cast<char>('0' + x / 100);
+      x %= 100;
+    }
+    *p++ = kDigitPairs[2 * x];
+    *p++ = kDigitPairs[2 * x + 1];
+  } else if (e >= 0) {  // an integer: the digits and e zeros
+    p = std::copy_n(d, n, p);
+    p = std::fill_n(p, e, '0');
+  } else if (lead >= 0) {  // the point inside the digits
+    p = std::copy_n(d, lead + 1, p);
+    *p++ = '.';
+    p = std::copy_n(d + lead + 1, n - lead - 1, p);
+  } else {  // 0.000ddd
+    *p++ = '0';
+    *p++ = '.';
+    p = std::fill_n(p, -lead - 1, '0');
+    p = std::copy_n(d, n, p);
+  }
+  return p;
+}
+
 void CsvWriter::formatRow(const double* values) {
   const std::size_t n = columns_.size();
   char text[40];  // shortest round-trip double: at most 24 characters
   for (std::size_t i = 0; i < n; ++i) {
-    char* end = fmt::format_to(text, FMT_COMPILE("{}"), values[i]);
+    char* end = formatShortest(values[i], text);
     *end++ = i + 1 == n ? '\n' : ',';
     buffer_.append(text, static_cast<std::size_t>(end - text));
   }
@@ -87,10 +169,12 @@ void CsvWriter::row(const double* values) {
   if (failed_.load(std::memory_order_acquire)) throwWriteError();
   const std::uint64_t head = head_.load(std::memory_order_relaxed);
   if (head - tail_.load(std::memory_order_acquire) == kRingRows) {
-    // Ring full: wait for the writer (it also wakes us if it fails).
+    // Ring full: wake the writer and wait until it has drained half the ring (few switches when
+    // it only gets a core while we wait); it also wakes us if it fails.
+    data_cv_.notify_one();
     std::unique_lock<std::mutex> lock(mutex_);
     space_cv_.wait(lock, [&] {
-      return head - tail_.load(std::memory_order_acquire) < kRingRows || failed_.load(std::memory_order_acquire);
+      return head - tail_.load(std::memory_order_acquire) <= kRingRows / 2 || failed_.load(std::memory_order_acquire);
     });
     if (failed_.load(std::memory_order_acquire)) throwWriteError();
   }

@@ -20,18 +20,19 @@ class OutputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Streaming CSV writer: fixed columns, rows of doubles formatted shortest-round-trip with fmt,
-// buffered in memory and written in blocks. Memory use is independent of the number of rows.
+// Streaming CSV writer: fixed columns, rows of doubles formatted shortest-round-trip
+// (formatShortest), buffered in memory and written in 64 KiB blocks. Memory use is independent
+// of the number of rows.
 //
-// In the background mode (the default) row() only copies the values into a fixed ring of
+// In the background mode (output.writer_thread) row() only copies the values into a fixed ring of
 // kRingRows rows; a writer thread formats and writes them, so that formatting (about 3 us per
 // 60-column row) is off the simulation thread. row() waits only if the ring is full. A write
 // failure seen by the writer thread is thrown as OutputError by the next row() or by finish().
 // Nothing allocates after construction, in either thread.
 class CsvWriter {
  public:
-  static constexpr std::size_t kRingRows = 1024;
-  CsvWriter(std::string final_path, std::vector<std::string> columns, bool background = true);
+  static constexpr std::size_t kRingRows = 8192;
+  CsvWriter(std::string final_path, std::vector<std::string> columns, bool background = false);
   ~CsvWriter();  // an unfinished writer leaves NAME.partial behind (never NAME)
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
@@ -67,6 +68,11 @@ class CsvWriter {
   std::condition_variable data_cv_, space_cv_;
   std::thread writer_;
 };
+
+// Write v as the shortest decimal that reads back as v, laid out exactly as fmt's "{}" does
+// (fixed notation for decimal exponents -4..15, else d.ddde+XX; "nan", "inf", "-0"), at p;
+// returns the end. At most 24 characters. About three times faster than fmt::format_to.
+char* formatShortest(double v, char* p);
 
 // Write `content` to `path` atomically (temporary file + rename).
 void writeFileAtomic(const std::string& path, const std::string& content);

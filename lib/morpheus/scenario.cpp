@@ -427,6 +427,7 @@ void readOutput(MapReader& top, Scenario& s) {
   if (YAML::Node d = r.get("dir")) s.output.dir = readString(d, r.childPath("dir"), src);
   r.positive("log_rate", s.output.log_rate);
   r.boolean("csv", s.output.csv);
+  r.boolean("writer_thread", s.output.writer_thread);
   r.finish();
 }
 

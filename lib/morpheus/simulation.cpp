@@ -217,7 +217,8 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   const long every = s.ticksPerLog();
 
   std::unique_ptr<CsvWriter> csv;
-  if (s.output.csv) csv = std::make_unique<CsvWriter>(opt.out_dir + "/trajectory.csv", csvColumns(s));
+  if (s.output.csv) csv = std::make_unique<CsvWriter>(opt.out_dir + "/trajectory.csv", csvColumns(s),
+                                                   s.output.writer_thread);
   std::array<double, kMaxColumns> row{};
 
   Metrics metrics;
@@ -258,11 +259,10 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     }
   }
   if (progress_shown) std::fprintf(stderr, "\n");
+  if (csv) csv->finish();  // inside the timed part: a writer thread may still be formatting
   result.wall_time = std::chrono::duration<double>(Clock::now() - wall0).count();
   result.real_time_factor = result.wall_time > 0 ? sim.time() / result.wall_time : 0.0;
   result.stats = sim.integrator().stats();
-
-  if (csv) csv->finish();
 
   nlohmann::json j;
   j["name"] = s.name;

@@ -1,10 +1,15 @@
 // Micro-benchmarks of the pieces of one simulation tick (Google Benchmark):
 //   BM_Rhs                    the right-hand side at a hover state (default vehicle, non-ideal actuators)
+//   BM_RhsReduced             the exact-actuator (13-state) right-hand side at the same state
 //   BM_ControlTick            trajectory at(t) + geometric controller + allocation, away from gimbal lock
 //   BM_ControlTickNearLock    the same rolled 90 degrees (thrust along +y_B): the weighted gimbal-lock path
-//   BM_CsvRow                 CsvWriter::row of a 60-column row (the writer flushes to /tmp as it fills)
-//   BM_IntegratorTick_*       Integrator::advance over one 1 ms tick, the command changing at every tick
-//                             (CVODE restarts at each), from the hover state
+//   BM_CsvRow                 CsvWriter::row of a 60-column row (formatting on the caller, the default)
+//   BM_CsvRowWriterThread     the same with output.writer_thread (a copy into the writer's ring)
+//   BM_IntegratorTick_*       Integrator::advance over one 1 ms tick, the command changing at every
+//                             tick, from the hover state: CVODE Adams with exact actuators (the
+//                             default; history kept), the same with Debian's vector kernels, the
+//                             full 37-state Adams (restarted at every tick) with both, BDF, ARKODE
+//                             ERK and RK4 (one step per tick)
 // Every benchmark reports items_per_second (calls per second); the integrator ticks also report
 // rhs_per_tick and sim_rtf (simulated seconds per wall second for the integration alone).
 #include <benchmark/benchmark.h>
@@ -19,6 +24,7 @@
 #include <unistd.h>
 #include <vector>
 
+#include "morpheus/actuator_flow.hpp"
 #include "morpheus/allocation.hpp"
 #include "morpheus/controller.hpp"
 #include "morpheus/dynamics.hpp"
@@ -90,6 +96,26 @@ void BM_Rhs(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_Rhs);
+
+// The reduced (exact-actuator) right-hand side at the same state, mid-tick: actuators from the
+// closed-form flow (two exponentials, angle addition) and the 13 body derivatives.
+void BM_RhsReduced(benchmark::State& state) {
+  const Model model{VehicleParams{}, false};
+  const ActuatorCommand u = hoverCommand(model, 0);
+  const StateVector x = hoverState(model);
+  ActuatorFlow flow;
+  flow.begin(model, u, x.data(), 0.0);
+  double y[ridx::kSize], ydot[ridx::kSize];
+  toReduced(model, x.data(), y);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(y);
+    reducedRhs(model, flow, 0.5 * kDt, y, ydot);
+    benchmark::DoNotOptimize(ydot);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_RhsReduced);
 
 // ---------------------------------------------------------------------------------------------
 Pose makePose(double t, const Eigen::Vector3d& p, const Eigen::Matrix3d& R) {
@@ -185,7 +211,7 @@ BENCHMARK(BM_ControlTickNearLock);
 // CSV rows: 60 columns (the geometric layout has 20 + 19 + 36 = 75; 60 is the brief's size) of
 // full-precision doubles of the magnitudes a flight produces (times, positions, unit
 // quaternions, rates, forces, angles, rotor speeds near 606 rad/s, 0/1 flags).
-void BM_CsvRow(benchmark::State& state) {
+void csvRow(benchmark::State& state, bool background) {
   constexpr int kCols = 60;
   constexpr int kRowsPerFile = 200000;  // ~0.1-0.2 GB at most per file, then a fresh file
   char dir_template[] = "/tmp/morpheus_bench_XXXXXX";
@@ -225,7 +251,7 @@ void BM_CsvRow(benchmark::State& state) {
     }
   }
 
-  auto writer = std::make_unique<CsvWriter>(path, columns);
+  auto writer = std::make_unique<CsvWriter>(path, columns, background);
   int in_file = 0, r = 0;
   for (auto _ : state) {
     writer->row(&rows[static_cast<std::size_t>(r) * kCols]);
@@ -233,7 +259,7 @@ void BM_CsvRow(benchmark::State& state) {
     if (++in_file == kRowsPerFile) {  // bound the file size: start a new one (not timed)
       state.PauseTiming();
       writer->finish();
-      writer = std::make_unique<CsvWriter>(path, columns);
+      writer = std::make_unique<CsvWriter>(path, columns, background);
       in_file = 0;
       state.ResumeTiming();
     }
@@ -243,7 +269,13 @@ void BM_CsvRow(benchmark::State& state) {
   std::remove(path.c_str());
   rmdir(dir.c_str());
 }
+// Synchronous writer (the default): the caller formats (formatShortest) and writes.
+void BM_CsvRow(benchmark::State& state) { csvRow(state, false); }
+// Background writer (output.writer_thread): row() copies the values into the ring; the writer
+// thread formats them on another core (CPU time: the copy; wall time: bounded by the writer).
+void BM_CsvRowWriterThread(benchmark::State& state) { csvRow(state, true); }
 BENCHMARK(BM_CsvRow);
+BENCHMARK(BM_CsvRowWriterThread);
 
 // ---------------------------------------------------------------------------------------------
 // One 1 ms integrator tick with a new command at every tick, so CVODE restarts at each: the
@@ -251,11 +283,14 @@ BENCHMARK(BM_CsvRow);
 // 2 Hz), sampled per tick and precomputed, i.e. a smoothly varying command like a closed loop's.
 // The flight restarts from the hover state every 1000 ticks (one period of the command), so the
 // state stays near hover however many iterations run; the restart is a 37-double copy.
-void integratorTick(benchmark::State& state, IntegratorMethod method, int substeps) {
+void integratorTick(benchmark::State& state, IntegratorMethod method, int substeps, bool exact = true,
+                    bool fast_ops = true) {
   const Model model{VehicleParams{}, false};
   IntegratorConfig cfg;
   cfg.method = method;
   cfg.substeps = substeps;
+  cfg.exact_actuators = exact;
+  cfg.fast_vector_ops = fast_ops;
   Integrator integ(model, cfg);
   constexpr long kTicksPerFlight = 1000;
   std::vector<ActuatorCommand> u(kTicksPerFlight);
@@ -296,10 +331,24 @@ void integratorTick(benchmark::State& state, IntegratorMethod method, int subste
 }
 
 void BM_IntegratorTick_Adams(benchmark::State& state) { integratorTick(state, IntegratorMethod::kCvodeAdams, 10); }
+void BM_IntegratorTick_AdamsDebianVectorOps(benchmark::State& state) {
+  integratorTick(state, IntegratorMethod::kCvodeAdams, 10, true, false);
+}
+void BM_IntegratorTick_AdamsFullState(benchmark::State& state) {
+  integratorTick(state, IntegratorMethod::kCvodeAdams, 10, false);
+}
+void BM_IntegratorTick_AdamsFullStateDebianVectorOps(benchmark::State& state) {
+  integratorTick(state, IntegratorMethod::kCvodeAdams, 10, false, false);
+}
 void BM_IntegratorTick_Bdf(benchmark::State& state) { integratorTick(state, IntegratorMethod::kCvodeBdf, 10); }
+void BM_IntegratorTick_ArkodeErk(benchmark::State& state) { integratorTick(state, IntegratorMethod::kArkodeErk, 10); }
 void BM_IntegratorTick_Rk4(benchmark::State& state) { integratorTick(state, IntegratorMethod::kRk4, 1); }
 BENCHMARK(BM_IntegratorTick_Adams);
+BENCHMARK(BM_IntegratorTick_AdamsDebianVectorOps);
+BENCHMARK(BM_IntegratorTick_AdamsFullState);
+BENCHMARK(BM_IntegratorTick_AdamsFullStateDebianVectorOps);
 BENCHMARK(BM_IntegratorTick_Bdf);
+BENCHMARK(BM_IntegratorTick_ArkodeErk);
 BENCHMARK(BM_IntegratorTick_Rk4);
 
 }  // namespace

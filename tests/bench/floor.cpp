@@ -1,0 +1,150 @@
+// morpheus_floor: the cost floor of a closed-loop flight, side by side with the simulator.
+//
+// For each scenario given (closed loop, geometric controller), runs in one process:
+//   floor      a bare loop: trajectory -> geometric controller -> pseudo-inverse allocation
+//              (t = N w) -> per-arm IK (alpha = atan2(t_x, t_z), beta = -asin(t_y / |t|),
+//              Omega = sqrt(|t| / (2 c_t))) -> one hand-written RK4 step per tick on the same
+//              right-hand side (morpheus::rhs). No logging, no checks, no metrics, no gimbal-lock
+//              handling, no saturation: what any simulator of this model has to do per tick.
+//   rk4        the simulator's own run loop (runScenario) with integrator.method = rk4,
+//              substeps = 1: the same integration plus everything around it (allocation with
+//              gimbal-lock handling and saturation, failure checks, metrics, CSV at the
+//              scenario's log rate, summary.json).
+//   default    runScenario with the scenario's own integrator settings (CVODE Adams by default).
+// and prints each one's real-time factor (median of --repeat runs) and rk4 / floor.
+//
+//   build/tests/bench/morpheus_floor scenarios/hover.yaml scenarios/flip.yaml scenarios/pose_steps.yaml
+//   build/tests/bench/morpheus_floor --repeat 5 scenarios/flip.yaml
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "morpheus/allocation.hpp"
+#include "morpheus/controller.hpp"
+#include "morpheus/dynamics.hpp"
+#include "morpheus/scenario.hpp"
+#include "morpheus/simulation.hpp"
+
+using namespace morpheus;
+namespace fs = std::filesystem;
+
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// The bare loop; returns the real-time factor and the final position (to show it flew).
+double floorRun(const Scenario& s, Eigen::Vector3d& p_final) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const Model model(s.vehicle, s.ideal_actuators, s.gravity_W);
+  const Allocator alloc(model, s.allocator);  // only for N (built once)
+  const Matrix12x6 N = alloc.N();
+  const double ct = model.params.rotor.thrust_coefficient;
+  const double dt = 1.0 / s.control_rate;
+  const long n = s.numTicks();
+  StateVector x = initialState(s);
+  ActuatorCommand u;
+  StateVector k1, k2, k3, k4, tmp;
+  for (long k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    const DesiredState d = s.trajectory.at(t);
+    const WrenchCommand w = geometricControl(model, s.gains, x, d, nullptr);
+    Vector6 wd;
+    wd << w.f_B, w.tau_B;
+    const Vector12 tv = N * wd;
+    for (int i = 0; i < kNumArms; ++i) {
+      const Eigen::Vector3d ti = tv.segment<3>(3 * i);
+      const double mag = ti.norm();
+      u.alpha[i] = std::atan2(ti.x(), ti.z());
+      u.beta[i] = mag > 0.0 ? -std::asin(ti.y() / mag) : 0.0;
+      u.omega[2 * i] = u.omega[2 * i + 1] = std::sqrt(mag / (2.0 * ct));
+    }
+    if (k == 0) setActuatorsToCommand(u, x);
+    rhs(model, u, x.data(), k1.data());
+    tmp = x + 0.5 * dt * k1;
+    rhs(model, u, tmp.data(), k2.data());
+    tmp = x + 0.5 * dt * k2;
+    rhs(model, u, tmp.data(), k3.data());
+    tmp = x + dt * k3;
+    rhs(model, u, tmp.data(), k4.data());
+    x += (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    x.segment<4>(idx::kQ).normalize();
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  p_final = x.segment<3>(idx::kP);
+  return s.duration / wall;
+}
+
+double simulatorRun(const Scenario& s, const fs::path& out) {
+  RunOptions opt;
+  opt.out_dir = out.string();
+  const RunResult r = runScenario(s, opt);
+  if (r.exit_code == 3) {
+    std::fprintf(stderr, "%s: simulation failed: %s\n", s.name.c_str(), r.message.c_str());
+    std::exit(1);
+  }
+  return r.real_time_factor;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int repeat = 3;
+  std::vector<std::string> files;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--repeat" && i + 1 < argc) {
+      repeat = std::max(1, std::atoi(argv[++i]));
+    } else if (a == "-h" || a == "--help") {
+      std::printf("usage: morpheus_floor [--repeat N] SCENARIO.yaml...\n");
+      return 0;
+    } else {
+      files.push_back(a);
+    }
+  }
+  if (files.empty()) {
+    std::fprintf(stderr, "usage: morpheus_floor [--repeat N] SCENARIO.yaml...\n");
+    return 2;
+  }
+  char tmpl[] = "/tmp/morpheus_floor_XXXXXX";
+  if (!mkdtemp(tmpl)) return 2;
+  const fs::path out = tmpl;
+  std::printf("%-12s %12s %12s %10s %14s   (real-time factors, median of %d)\n", "scenario", "floor", "rk4", "rk4/floor",
+              "default", repeat);
+  for (const std::string& f : files) {
+    Scenario s;
+    try {
+      s = loadScenario(f, {});
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      return 2;
+    }
+    if (s.mode != Scenario::ControlMode::kGeometric) {
+      std::fprintf(stderr, "%s: not a closed-loop scenario\n", f.c_str());
+      return 2;
+    }
+    Scenario rk4 = s;
+    rk4.integrator.method = IntegratorMethod::kRk4;
+    rk4.integrator.substeps = 1;
+    std::vector<double> fl, r4, def;
+    Eigen::Vector3d p;
+    for (int k = 0; k < repeat; ++k) {
+      fl.push_back(floorRun(s, p));
+      r4.push_back(simulatorRun(rk4, out));
+      def.push_back(simulatorRun(s, out));
+    }
+    const double f_m = median(fl), r_m = median(r4);
+    std::printf("%-12s %11.0fx %11.0fx %9.0f%% %13.0fx   (floor final p_W = [%.3f, %.3f, %.3f] m)\n", s.name.c_str(), f_m,
+                r_m, 100.0 * r_m / f_m, median(def), p.x(), p.y(), p.z());
+  }
+  std::error_code ec;
+  fs::remove_all(out, ec);
+  return 0;
+}

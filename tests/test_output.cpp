@@ -1,0 +1,219 @@
+// CsvWriter: the background writer thread (output.writer_thread) writes exactly what the
+// synchronous writer (the default) writes,
+// every value round-trips bitwise, the ring wraps around without losing or reordering rows, and
+// write failures surface as OutputError without leaving a complete-looking file.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "morpheus/output.hpp"
+
+using namespace morpheus;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "morpheus_out_XXXXXX").string();
+    path = mkdtemp(tmpl.data());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+std::string readAll(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> columnNames(int n) {
+  std::vector<std::string> c;
+  for (int i = 0; i < n; ++i) c.push_back("c" + std::to_string(i));
+  return c;
+}
+
+// Random doubles over many magnitudes and signs, with exact zeros, integers and extremes.
+std::vector<double> randomRows(int rows, int cols, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> mant(-1.0, 1.0);
+  std::uniform_int_distribution<int> expo(-30, 30), kind(0, 19);
+  std::vector<double> v(static_cast<std::size_t>(rows) * cols);
+  for (double& x : v) {
+    switch (kind(rng)) {
+      case 0: x = 0.0; break;
+      case 1: x = std::round(mant(rng) * 1000.0); break;
+      case 2: x = std::numeric_limits<double>::denorm_min(); break;
+      case 3: x = -std::numeric_limits<double>::max(); break;
+      default: x = std::ldexp(mant(rng), expo(rng)); break;
+    }
+  }
+  return v;
+}
+
+}  // namespace
+
+TEST(CsvWriter, BackgroundWriterMatchesSynchronousWriterAndRoundTrips) {
+  TempDir tmp;
+  const int cols = 60, rows = 2 * static_cast<int>(CsvWriter::kRingRows) + 37;  // wraps the ring twice
+  const std::vector<double> data = randomRows(rows, cols, 7);
+  const fs::path a = tmp.path / "bg.csv", b = tmp.path / "sync.csv";
+  {
+    CsvWriter bg(a.string(), columnNames(cols), true);
+    CsvWriter sync(b.string(), columnNames(cols), false);
+    for (int r = 0; r < rows; ++r) {
+      bg.row(data.data() + static_cast<std::size_t>(r) * cols);
+      sync.row(data.data() + static_cast<std::size_t>(r) * cols);
+    }
+    EXPECT_EQ(bg.rows(), rows);
+    bg.finish();
+    sync.finish();
+  }
+  const std::string text = readAll(a);
+  EXPECT_EQ(text, readAll(b));
+  EXPECT_FALSE(fs::exists(a.string() + ".partial"));
+  // Parse back: header, then every value equal bitwise to what was written, in order.
+  std::istringstream in(text);
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(line.substr(0, 6), "c0,c1,");
+  std::size_t k = 0;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string cell;
+    int n = 0;
+    while (std::getline(ls, cell, ',')) {
+      ASSERT_LT(k, data.size());
+      const double v = std::strtod(cell.c_str(), nullptr);
+      ASSERT_EQ(std::memcmp(&v, &data[k], sizeof v), 0) << "row " << k / cols << " col " << k % cols << ": " << cell;
+      ++k;
+      ++n;
+    }
+    ASSERT_EQ(n, cols);
+  }
+  EXPECT_EQ(k, data.size());
+}
+
+// The writer thread is slower than a producer that does nothing else: row() must wait for
+// space instead of overwriting rows that are not written yet (checked by the content).
+TEST(CsvWriter, FullRingWaitsAndKeepsEveryRow) {
+  TempDir tmp;
+  const int cols = 3, rows = 200000;
+  const fs::path p = tmp.path / "many.csv";
+  {
+    CsvWriter w(p.string(), columnNames(cols), true);
+    double v[3];
+    for (int r = 0; r < rows; ++r) {
+      v[0] = r;
+      v[1] = -r;
+      v[2] = 0.5 * r;
+      w.row(v);
+    }
+    w.finish();
+  }
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  int r = 0;
+  while (std::getline(in, line)) {
+    const std::string expect = std::to_string(r) + "," + (r ? "-" : "") + std::to_string(r) + ",";
+    ASSERT_EQ(line.substr(0, expect.size()), expect) << "row " << r;
+    ++r;
+  }
+  EXPECT_EQ(r, rows);
+}
+
+// A disk-full device behind the .partial file: the failure is an OutputError (from row() or
+// finish()), in both modes, and the final name never appears.
+TEST(CsvWriter, WriteFailureIsAnOutputErrorAndNoFinalFile) {
+  if (!fs::exists("/dev/full")) GTEST_FAIL() << "/dev/full is needed for this test";
+  for (bool background : {true, false}) {
+    TempDir tmp;
+    const fs::path p = tmp.path / "full.csv";
+    fs::create_symlink("/dev/full", p.string() + ".partial");
+    const std::vector<double> data = randomRows(1, 60, 3);
+    bool thrown = false;
+    try {
+      CsvWriter w(p.string(), columnNames(60), background);
+      for (int r = 0; r < 20000; ++r) w.row(data.data());  // about 1 MB of text
+      w.finish();
+    } catch (const OutputError& e) {
+      thrown = true;
+      EXPECT_NE(std::string(e.what()).find("write failed"), std::string::npos) << e.what();
+    }
+    EXPECT_TRUE(thrown) << "background " << background;
+    EXPECT_FALSE(fs::exists(p)) << "background " << background;
+  }
+}
+
+// A writer destroyed without finish() (the run unwound) leaves only NAME.partial, holding every
+// row given to it, in both modes.
+TEST(CsvWriter, UnfinishedWriterLeavesOnlyPartialWithAllRows) {
+  for (bool background : {false, true}) {
+    TempDir tmp;
+    const fs::path p = tmp.path / "unfinished.csv";
+    {
+      CsvWriter w(p.string(), columnNames(2), background);
+      const double v[2] = {1.5, -2.0};
+      for (int r = 0; r < 3000; ++r) w.row(v);
+    }
+    EXPECT_FALSE(fs::exists(p));
+    const std::string text = readAll(p.string() + ".partial");
+    std::size_t lines = 0;
+    for (char ch : text) lines += ch == '\n';
+    EXPECT_EQ(lines, 3001u) << "background " << background;  // header + rows
+  }
+}
+
+// formatShortest is an independent implementation of fmt's "{}" for doubles (Dragonbox's
+// shortest digits, then the layout): the two must produce the same text for every double.
+// Random bit patterns cover every exponent, subnormals, NaN payloads and both signs; scaled
+// normals and integers cover the fixed/exponent layout boundaries densely.
+TEST(FormatShortest, SameTextAsFmtForEveryKindOfDouble) {
+  std::mt19937_64 rng(11);
+  std::uniform_int_distribution<std::uint64_t> bits;
+  std::normal_distribution<double> nd(0.0, 1.0);
+  std::uniform_int_distribution<int> ex(-22, 22);
+  long mismatches = 0, n = 0;
+  std::string first;
+  auto check = [&](double x) {
+    char a[64];
+    *formatShortest(x, a) = '\0';
+    const std::string b = fmt::format("{}", x);
+    ++n;
+    if (b != a) {
+      if (mismatches++ == 0) first = std::string(a) + " vs fmt " + b;
+    }
+  };
+  for (int i = 0; i < 300000; ++i) {
+    const std::uint64_t u = bits(rng);
+    double x;
+    std::memcpy(&x, &u, sizeof x);
+    check(x);
+    check(nd(rng) * std::pow(10.0, ex(rng)));
+    check(std::round(nd(rng) * 1e6));
+  }
+  for (double x : {0.0, -0.0, 1.0, -1.0, 1e15, 1e16, 9999999999999998.0, 1e-4, 1e-5, 0.00012345, 123456789012345678.0,
+                   std::numeric_limits<double>::max(), std::numeric_limits<double>::denorm_min(),
+                   std::numeric_limits<double>::min(), std::numeric_limits<double>::infinity(),
+                   -std::numeric_limits<double>::infinity(), std::nan(""), -std::nan("")}) {
+    check(x);
+  }
+  EXPECT_EQ(mismatches, 0) << "of " << n << "; first: " << first;
+}
