@@ -369,7 +369,7 @@ TEST(ActuatorFlow, SinCosSmallMatchesStdFunctions) {
 namespace {
 
 struct RhsWorst {
-  double v = 0, q = 0, L = 0, L_rel_tol = 0;
+  double v = 0, q = 0, L = 0, L_tol = 0;
 };
 
 // 5. reducedRhs at (t, toReduced(x_t)) against rhs at x_t, where x_t holds the flow's actuator
@@ -433,7 +433,7 @@ void checkReducedAgainstFull(const Model& m, const ActuatorCommand& cmd, const A
     EXPECT_NEAR(ydot[ridx::kL + k], L_dot_ref[k], tol_L) << "L' " << k << " (|L'| " << L_dot_ref.norm() << ")";
     worst.L = std::max(worst.L, std::abs(ydot[ridx::kL + k] - L_dot_ref[k]));
   }
-  worst.L_rel_tol = std::max(worst.L_rel_tol, tol_L);
+  worst.L_tol = std::max(worst.L_tol, tol_L);
   // The check has teeth: L' differs from J w' by h' (spin-up and gimbal turning), far above tol.
   EXPECT_GT(h_dot.norm(), 1e3 * tol_L);
 }
@@ -462,7 +462,7 @@ TEST(ReducedDynamics, RhsMatchesFullRhsWithTotalAngularMomentum) {
       }
     }
     std::printf("[reduced] %s: worst |v' diff| %.3g, |q' diff| %.3g, |L' - (J w' + dh/dt)| %.3g (largest tol %.3g)\n",
-                p.inertia(0, 1) == 0 ? "default" : "skewed", worst.v, worst.q, worst.L, worst.L_rel_tol);
+                p.inertia(0, 1) == 0 ? "default" : "skewed", worst.v, worst.q, worst.L, worst.L_tol);
   }
 }
 
