@@ -110,6 +110,49 @@ TEST(CsvWriter, BackgroundWriterMatchesSynchronousWriterAndRoundTrips) {
   EXPECT_EQ(k, data.size());
 }
 
+// Columns that repeat their value from row to row reuse the cached text: the file must still
+// read back every value bitwise, with repeats of -0.0, 0.0, NaN and values that differ in the
+// last bit only (a stale cache would show).
+TEST(CsvWriter, RepeatedValuesReadBackExactly) {
+  TempDir tmp;
+  const fs::path p = tmp.path / "repeat.csv";
+  const int cols = 6, rows = 400;
+  std::vector<double> data(static_cast<std::size_t>(rows) * cols);
+  for (int r = 0; r < rows; ++r) {
+    double* v = &data[static_cast<std::size_t>(r) * cols];
+    v[0] = 0.1 * r;                                  // changes every row
+    v[1] = 606.5269985746719;                        // constant
+    v[2] = (r / 7) % 2 ? -0.0 : 0.0;                 // sign of zero flips every 7 rows
+    v[3] = std::nextafter(1.0, 2.0 * ((r / 3) % 2));  // 1 - ulp / 1 + ulp every 3 rows
+    v[4] = r % 50 == 0 ? std::nan("") : 2.5;         // NaN now and then
+    v[5] = r < 200 ? -1e-300 : 1e300;                 // one change
+  }
+  {
+    CsvWriter w(p.string(), columnNames(cols));
+    for (int r = 0; r < rows; ++r) w.row(&data[static_cast<std::size_t>(r) * cols]);
+    w.finish();
+  }
+  std::istringstream in(readAll(p));
+  std::string line;
+  std::getline(in, line);
+  std::size_t k = 0;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) {
+      ASSERT_LT(k, data.size());
+      const double v = std::strtod(cell.c_str(), nullptr);
+      if (std::isnan(data[k])) {
+        EXPECT_TRUE(std::isnan(v)) << cell;
+      } else {
+        EXPECT_EQ(std::memcmp(&v, &data[k], sizeof v), 0) << "row " << k / cols << " col " << k % cols << ": " << cell;
+      }
+      ++k;
+    }
+  }
+  EXPECT_EQ(k, data.size());
+}
+
 // The writer thread is slower than a producer that does nothing else: row() must wait for
 // space instead of overwriting rows that are not written yet (checked by the content).
 TEST(CsvWriter, FullRingWaitsAndKeepsEveryRow) {

@@ -14,6 +14,8 @@ namespace morpheus {
 
 namespace {
 constexpr std::size_t kFlushBytes = 1 << 16;
+constexpr std::size_t kMaxFieldBytes = 25;  // formatShortest's longest text and a separator
+constexpr std::size_t kFormatRoom = 48;     // formatShortest's room after its last character
 
 std::string sysError(const std::string& what, const std::string& path) {
   return path + ": " + what + " (" + std::strerror(errno) + ")";
@@ -30,7 +32,8 @@ CsvWriter::CsvWriter(std::string final_path, std::vector<std::string> columns, b
   // The writer buffers rows itself; an unbuffered FILE writes each block with one write() and
   // never allocates a stdio buffer mid-run.
   std::setvbuf(file_, nullptr, _IONBF, 0);
-  buffer_.reserve(kFlushBytes + 4096);
+  buffer_.reserve(kFlushBytes + columns_.size() * kMaxFieldBytes + kFormatRoom);
+  cache_.assign(columns_.size(), FieldCache{});
   for (std::size_t i = 0; i < columns_.size(); ++i) {
     buffer_ += columns_[i];
     buffer_ += (i + 1 == columns_.size()) ? '\n' : ',';
@@ -76,7 +79,8 @@ constexpr char kDigitPairs[] =
 char* formatShortest(double v, char* p) {
   if (!std::isfinite(v)) {  // as fmt: "nan", "-nan", "inf", "-inf"
     if (std::signbit(v)) *p++ = '-';
-    return std::copy_n(std::isnan(v) ? "nan" : "inf", 3, p);
+    std::memcpy(p, std::isnan(v) ? "nan" : "inf", 3);
+    return p + 3;
   }
   if (std::signbit(v)) {
     *p++ = '-';
@@ -90,9 +94,10 @@ char* formatShortest(double v, char* p) {
   // the algorithm behind fmt's "{}"), then fmt's layout for it.
   const auto dec = fmt::detail::dragonbox::to_decimal(v);
   // The significand has at most 17 digits: write it as 9 + 8 digits with independent 32-bit
-  // divisions (short dependency chains), then skip the leading zeros.
+  // divisions (short dependency chains), then skip the leading zeros. Digits are moved with
+  // fixed-size copies (no memmove calls); hence the room the caller leaves after p.
   const std::uint64_t s = dec.significand;
-  char digits[24];
+  char digits[48] = {};
   const auto hi = static_cast<std::uint32_t>(s / 100000000u);
   const auto lo = static_cast<std::uint32_t>(s % 100000000u);
   auto write4 = [](std::uint32_t x, char* out) {  // exactly 4 digits of x < 10000
@@ -108,16 +113,19 @@ char* formatShortest(double v, char* p) {
   write4(lo / 10000u, digits + 9);
   write4(lo % 10000u, digits + 13);
   const char* d = digits;
-  const char* const digits_end = digits + 17;
   while (*d == '0') ++d;  // s > 0: at least one nonzero digit
-  const int n = static_cast<int>(digits_end - d);
+  const int n = static_cast<int>(digits + 17 - d);
   const int e = dec.exponent;
   const int lead = e + n - 1;  // decimal exponent of the leading digit
+  auto put = [&p](const char* src, int count) {  // count <= 17; copies 24 bytes
+    std::memcpy(p, src, 24);
+    p += count;
+  };
   if (lead < -4 || lead >= 16) {
     *p++ = d[0];
     if (n > 1) {
       *p++ = '.';
-      p = std::copy_n(d + 1, n - 1, p);
+      put(d + 1, n - 1);
     }
     *p++ = 'e';
     int x = lead;
@@ -129,30 +137,50 @@ char* formatShortest(double v, char* p) {
     }
     *p++ = kDigitPairs[2 * x];
     *p++ = kDigitPairs[2 * x + 1];
-  } else if (e >= 0) {  // an integer: the digits and e zeros
-    p = std::copy_n(d, n, p);
-    p = std::fill_n(p, e, '0');
+  } else if (e >= 0) {  // an integer: the digits and e (< 16) zeros
+    put(d, n);
+    std::memset(p, '0', 16);
+    p += e;
   } else if (lead >= 0) {  // the point inside the digits
-    p = std::copy_n(d, lead + 1, p);
+    put(d, lead + 1);
     *p++ = '.';
-    p = std::copy_n(d + lead + 1, n - lead - 1, p);
+    put(d + lead + 1, n - lead - 1);
   } else {  // 0.000ddd
     *p++ = '0';
     *p++ = '.';
-    p = std::fill_n(p, -lead - 1, '0');
-    p = std::copy_n(d, n, p);
+    std::memset(p, '0', 4);
+    p += -lead - 1;  // at most 4 zeros
+    put(d, n);
   }
   return p;
 }
 
 void CsvWriter::formatRow(const double* values) {
+  // Format straight into the buffer: room for the widest row, then trimmed to what was written.
   const std::size_t n = columns_.size();
-  char text[40];  // shortest round-trip double: at most 24 characters
+  const std::size_t old = buffer_.size();
+  buffer_.resize(old + n * kMaxFieldBytes + kFormatRoom);
+  char* const start = &buffer_[old];
+  char* p = start;
   for (std::size_t i = 0; i < n; ++i) {
-    char* end = formatShortest(values[i], text);
-    *end++ = i + 1 == n ? '\n' : ',';
-    buffer_.append(text, static_cast<std::size_t>(end - text));
+    // A column whose value is bitwise the one of the previous row (a held setpoint, a flag,
+    // a servo at its stop) reuses that row's text.
+    std::uint64_t bits;
+    std::memcpy(&bits, &values[i], sizeof bits);
+    FieldCache& c = cache_[i];
+    if (c.length > 0 && bits == c.bits) {
+      std::memcpy(p, c.text, sizeof c.text);
+      p += c.length;
+    } else {
+      char* const field = p;
+      p = formatShortest(values[i], p);
+      c.bits = bits;
+      c.length = static_cast<std::uint8_t>(p - field);
+      std::memcpy(c.text, field, sizeof c.text);
+    }
+    *p++ = i + 1 == n ? '\n' : ',';
   }
+  buffer_.resize(old + static_cast<std::size_t>(p - start));
 }
 
 void CsvWriter::row(const double* values) {

@@ -55,6 +55,12 @@ class CsvWriter {
   std::vector<std::string> columns_;
   std::FILE* file_ = nullptr;
   std::string buffer_;  // formatted text not yet written (writer thread only, once started)
+  struct FieldCache {     // the last text of each column, reused while its value repeats
+    std::uint64_t bits = 0;
+    std::uint8_t length = 0;  // 0: nothing cached yet
+    char text[24] = {};
+  };
+  std::vector<FieldCache> cache_;
   long rows_ = 0;
   // Background mode: a single-producer single-consumer ring of rows.
   bool background_ = false;
@@ -71,7 +77,8 @@ class CsvWriter {
 
 // Write v as the shortest decimal that reads back as v, laid out exactly as fmt's "{}" does
 // (fixed notation for decimal exponents -4..15, else d.ddde+XX; "nan", "inf", "-0"), at p;
-// returns the end. At most 24 characters. About three times faster than fmt::format_to.
+// returns the end. At most 24 characters, but p must have 48 bytes of room (it copies digits in
+// fixed-size blocks).
 char* formatShortest(double v, char* p);
 
 // Write `content` to `path` atomically (temporary file + rename).
