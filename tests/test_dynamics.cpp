@@ -258,3 +258,47 @@ TEST(Kinematics, ConstantRateRotationMatchesExponential) {
     EXPECT_LT(q.angularDistance(q_ref), 1e-9) << "t = " << tr.t[k];
   }
 }
+
+// RK4's stages get their gimbal sines and cosines by angle addition from the step's start
+// (gimbalTrigFrom): they must equal std::sin/std::cos of the stage's angles to rounding, for
+// differences below and above the 0.25 rad polynomial range, and the right-hand side with
+// them must equal the one without.
+TEST(Dynamics, GimbalTrigByAngleAdditionEqualsDirect) {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> ang(-3.0, 3.0), small(-0.3, 0.3), u(-1.0, 1.0);
+  const Model m(VehicleParams{});
+  double worst = 0.0, worst_rhs = 0.0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    StateVector x0 = StateVector::Zero(), x1;
+    x0[idx::kQ] = 1.0;
+    for (int i = 0; i < 4; ++i) {
+      x0[idx::kAlpha + i] = ang(rng);
+      x0[idx::kBeta + i] = 0.5 * ang(rng);
+    }
+    for (int j = 0; j < 8; ++j) x0[idx::kOmega + j] = 600.0 + 20.0 * u(rng);
+    x0.segment<3>(idx::kW) << u(rng), u(rng), u(rng);
+    x1 = x0;
+    const double scale = trial % 4 == 0 ? 1.0 : 1e-3;  // mostly stage-sized differences
+    for (int k = 0; k < 8; ++k) x1[idx::kAlpha + k] += scale * small(rng);
+    GimbalTrig g0, direct, added;
+    gimbalTrig(x0.data(), g0);
+    gimbalTrig(x1.data(), direct);
+    gimbalTrigFrom(x1.data(), x0.data(), g0, added);
+    for (int i = 0; i < 4; ++i) {
+      for (double d : {direct.sa[i] - added.sa[i], direct.ca[i] - added.ca[i], direct.sb[i] - added.sb[i],
+                       direct.cb[i] - added.cb[i]}) {
+        worst = std::max(worst, std::abs(d));
+      }
+    }
+    ActuatorCommand c;
+    StateVector f_direct, f_added;
+    rhs(m, c, x1.data(), f_direct.data());
+    rhs(m, c, x1.data(), f_added.data(), nullptr, &added);
+    worst_rhs = std::max(worst_rhs, (f_direct - f_added).cwiseAbs().maxCoeff() / (1.0 + f_direct.cwiseAbs().maxCoeff()));
+  }
+  std::printf("gimbal trig by angle addition: worst |difference| %.2e, right-hand side %.2e (relative)\n", worst,
+              worst_rhs);
+  // Angle addition: a few roundings of unit-size products, i.e. a few 1e-16.
+  EXPECT_LT(worst, 1e-15);
+  EXPECT_LT(worst_rhs, 1e-13);
+}

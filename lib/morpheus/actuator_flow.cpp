@@ -58,22 +58,6 @@ inline void ActuatorFlow::servoAt(int k, double tau, double e_ts, double& a, dou
   }
 }
 
-namespace {
-inline void sinCosSmallInline(double a, double& s, double& c) {
-  if (std::abs(a) > 0.25) {
-    s = std::sin(a);
-    c = std::cos(a);
-    return;
-  }
-  // Taylor series in Horner form to a^13 (sin) and a^14 (cos): the first omitted terms are
-  // a^15/15! < 7e-22 and a^16/16! < 2e-23 at |a| = 0.25.
-  const double x = a * a;
-  s = a * (1.0 + x * (-1.0 / 6 + x * (1.0 / 120 + x * (-1.0 / 5040 + x * (1.0 / 362880 + x * (-1.0 / 39916800 + x * (1.0 / 6227020800)))))));
-  c = 1.0 + x * (-0.5 + x * (1.0 / 24 + x * (-1.0 / 720 + x * (1.0 / 40320 + x * (-1.0 / 3628800 + x * (1.0 / 479001600 + x * (-1.0 / 87178291200)))))));
-}
-}  // namespace
-
-void sinCosSmall(double a, double& s, double& c) { sinCosSmallInline(a, s, c); }
 
 // sin and cos of the servo angle at tau: a = c - delta (exponential segments) or a = a0 + delta
 // (rate-limited segment), with sin/cos of c and a0 taken at begin().
@@ -82,11 +66,11 @@ inline void ActuatorFlow::servoTrig(int k, double tau, double e_ts, double& s, d
   double sd = 0.0, cd = 1.0;
   if (sg == 0.0 || tau > servo_t1_[k]) {
     const double delta = sg == 0.0 ? servo_d0_[k] * e_ts : sg * rate_ * ts_ * std::exp(-(tau - servo_t1_[k]) * inv_ts_);
-    sinCosSmallInline(delta, sd, cd);
+    sinCosSmall(delta, sd, cd);
     s = sin_c_[k] * cd - cos_c_[k] * sd;  // sin(c - delta)
     c = cos_c_[k] * cd + sin_c_[k] * sd;  // cos(c - delta)
   } else {
-    sinCosSmallInline(sg * rate_ * tau, sd, cd);
+    sinCosSmall(sg * rate_ * tau, sd, cd);
     s = sin_a0_[k] * cd + cos_a0_[k] * sd;  // sin(a0 + delta)
     c = cos_a0_[k] * cd - sin_a0_[k] * sd;
   }

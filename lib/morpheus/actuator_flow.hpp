@@ -26,6 +26,7 @@
 #pragma once
 
 #include "morpheus/dynamics.hpp"
+#include "morpheus/small_angle.hpp"
 
 namespace morpheus {
 
@@ -69,10 +70,6 @@ class ActuatorFlow {
   void servoAt(int k, double tau, double e_ts, double& a, double& a_dot) const;
   void servoTrig(int k, double tau, double e_ts, double& s, double& c) const;
 };
-
-// sin and cos of a, exact to rounding, by polynomials for |a| <= 0.25 (truncation below 1e-21)
-// and std::sin/std::cos beyond.
-void sinCosSmall(double a, double& s, double& c);
 
 // Body right-hand side y' = f(t, y) for the reduced state, actuators from `flow` at t.
 void reducedRhs(const Model& model, const ActuatorFlow& flow, double t, const double* y, double* ydot);

@@ -75,7 +75,7 @@ void Allocator::inverseKinematics(const Eigen::Vector3d& t, double a0, double b0
     return;
   }
   const double a_star = std::atan2(t.x(), t.z());
-  const double b_star = std::atan2(-t.y(), std::hypot(t.x(), t.z()));
+  const double b_star = std::atan2(-t.y(), std::sqrt(t.x() * t.x() + t.z() * t.z()));  // |t| ~ N: no overflow
   // Equivalent (alpha, beta): (a* + 2k pi, b*), (a* + pi + 2k pi, pi - b*), (a* + pi + 2k pi, -pi - b*).
   double best = INFINITY;
   double a_best = std::min(std::max(a_star, sv.alpha_min), sv.alpha_max);

@@ -1,5 +1,7 @@
 #include "morpheus/dynamics.hpp"
 
+#include "morpheus/small_angle.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -73,15 +75,40 @@ void actuatorDerivatives(const Model& m, const ActuatorCommand& cmd, const doubl
   }
 }
 
-BodyWrench bodyWrench(const Model& m, const double* x, const double* xdot) {
+void gimbalTrig(const double* x, GimbalTrig& g) {
+  for (int i = 0; i < kNumArms; ++i) {
+    g.sa[i] = std::sin(x[idx::kAlpha + i]);
+    g.ca[i] = std::cos(x[idx::kAlpha + i]);
+    g.sb[i] = std::sin(x[idx::kBeta + i]);
+    g.cb[i] = std::cos(x[idx::kBeta + i]);
+  }
+}
+
+void gimbalTrigFrom(const double* x, const double* x_ref, const GimbalTrig& ref, GimbalTrig& g) {
+  for (int i = 0; i < kNumArms; ++i) {
+    double s = 0.0, c = 1.0;
+    sinCosSmall(x[idx::kAlpha + i] - x_ref[idx::kAlpha + i], s, c);
+    g.sa[i] = ref.sa[i] * c + ref.ca[i] * s;  // sin(a_ref + d)
+    g.ca[i] = ref.ca[i] * c - ref.sa[i] * s;
+    sinCosSmall(x[idx::kBeta + i] - x_ref[idx::kBeta + i], s, c);
+    g.sb[i] = ref.sb[i] * c + ref.cb[i] * s;
+    g.cb[i] = ref.cb[i] * c - ref.sb[i] * s;
+  }
+}
+
+BodyWrench bodyWrench(const Model& m, const double* x, const double* xdot, const GimbalTrig* trig) {
+  GimbalTrig own;
+  if (!trig) {
+    gimbalTrig(x, own);
+    trig = &own;
+  }
   const double ct = m.params.rotor.thrust_coefficient;
   const double cq = m.params.rotor.drag_coefficient;
   const double Ir = m.params.rotor.inertia;
   const Eigen::Map<const Eigen::Vector3d> w_B(x + idx::kW);
   BodyWrench wr;
   for (int i = 0; i < kNumArms; ++i) {
-    const double a = x[idx::kAlpha + i], b = x[idx::kBeta + i];
-    const double sa = std::sin(a), ca = std::cos(a), sb = std::sin(b), cb = std::cos(b);
+    const double sa = trig->sa[i], ca = trig->ca[i], sb = trig->sb[i], cb = trig->cb[i];
     // u and its partials as in thrustDirection, thrustDirectionDAlpha and thrustDirectionDBeta
     // (one sin/cos per angle instead of three).
     const Eigen::Vector3d u(sa * cb, -sb, ca * cb);
@@ -108,9 +135,10 @@ BodyWrench bodyWrench(const Model& m, const double* x, const double* xdot) {
   return wr;
 }
 
-void rhs(const Model& m, const ActuatorCommand& cmd, const double* x, double* xdot, BodyWrench* wrench_out) {
+void rhs(const Model& m, const ActuatorCommand& cmd, const double* x, double* xdot, BodyWrench* wrench_out,
+         const GimbalTrig* trig) {
   actuatorDerivatives(m, cmd, x, xdot);
-  const BodyWrench wr = bodyWrench(m, x, xdot);
+  const BodyWrench wr = bodyWrench(m, x, xdot, trig);
 
   const Eigen::Map<const Eigen::Vector3d> v_W(x + idx::kV);
   const double qw = x[idx::kQ], qx = x[idx::kQ + 1], qy = x[idx::kQ + 2], qz = x[idx::kQ + 3];

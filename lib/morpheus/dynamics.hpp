@@ -99,15 +99,29 @@ Eigen::Vector3d thrustDirection(double alpha, double beta);
 Eigen::Vector3d thrustDirectionDAlpha(double alpha, double beta);
 Eigen::Vector3d thrustDirectionDBeta(double alpha, double beta);
 
+// Sines and cosines of the eight gimbal angles of a state (alpha_i, beta_i).
+struct GimbalTrig {
+  double sa[4], ca[4], sb[4], cb[4];
+};
+// With std::sin/std::cos.
+void gimbalTrig(const double* x, GimbalTrig& g);
+// By angle addition from a reference state's angles and their GimbalTrig (small-angle
+// polynomials for the differences; std::sin/std::cos where a difference exceeds 0.25 rad):
+// equal to gimbalTrig(x) to rounding, without libm calls between nearby states (the stages of
+// an RK4 step).
+void gimbalTrigFrom(const double* x, const double* x_ref, const GimbalTrig& ref, GimbalTrig& g);
+
 // Derivatives of the actuator states only (servo angles/rates, rotor speeds).
 void actuatorDerivatives(const Model& model, const ActuatorCommand& cmd, const double* x, double* xdot);
 
-// The body wrench at state x, given the actuator-state derivatives already in xdot.
-BodyWrench bodyWrench(const Model& model, const double* x, const double* xdot);
+// The body wrench at state x, given the actuator-state derivatives already in xdot; `trig`
+// (optional) holds the sines and cosines of x's gimbal angles.
+BodyWrench bodyWrench(const Model& model, const double* x, const double* xdot, const GimbalTrig* trig = nullptr);
 
-// Full right-hand side x' = f(x, u). `wrench_out` (optional) receives the wrench applied.
+// Full right-hand side x' = f(x, u). `wrench_out` (optional) receives the wrench applied; `trig`
+// (optional) the sines and cosines of x's gimbal angles (else computed).
 void rhs(const Model& model, const ActuatorCommand& cmd, const double* x, double* xdot,
-         BodyWrench* wrench_out = nullptr);
+         BodyWrench* wrench_out = nullptr, const GimbalTrig* trig = nullptr);
 
 // Per-tick housekeeping: renormalise q_WB, and with ideal actuators set the actuator states to
 // cmd. The quaternion is renormalised at every tick whose input changed (the integrator restarts

@@ -247,14 +247,21 @@ bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, State
     const int n = config_.substeps;
     const double h = (t1 - t0) / n;
     StateVector k1, k2, k3, k4, tmp;
+    // The gimbal angles' sines and cosines once per step; the stages, a fraction of a step away,
+    // get theirs by angle addition (gimbalTrigFrom: the same values to rounding).
+    GimbalTrig g0, g;
     for (int s = 0; s < n; ++s) {
-      rhs(model_, cmd, x.data(), k1.data());
+      gimbalTrig(x.data(), g0);
+      rhs(model_, cmd, x.data(), k1.data(), nullptr, &g0);
       tmp = x + 0.5 * h * k1;
-      rhs(model_, cmd, tmp.data(), k2.data());
+      gimbalTrigFrom(tmp.data(), x.data(), g0, g);
+      rhs(model_, cmd, tmp.data(), k2.data(), nullptr, &g);
       tmp = x + 0.5 * h * k2;
-      rhs(model_, cmd, tmp.data(), k3.data());
+      gimbalTrigFrom(tmp.data(), x.data(), g0, g);
+      rhs(model_, cmd, tmp.data(), k3.data(), nullptr, &g);
       tmp = x + h * k3;
-      rhs(model_, cmd, tmp.data(), k4.data());
+      gimbalTrigFrom(tmp.data(), x.data(), g0, g);
+      rhs(model_, cmd, tmp.data(), k4.data(), nullptr, &g);
       x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     }
     stats_.steps += n;
