@@ -15,6 +15,7 @@
 //
 //   build/tests/bench/morpheus_floor scenarios/hover.yaml scenarios/flip.yaml scenarios/pose_steps.yaml
 //   build/tests/bench/morpheus_floor --repeat 5 scenarios/flip.yaml
+//   build/tests/bench/morpheus_floor --no-csv ...   (the rk4 run without its CSV, as the floor)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -97,20 +98,23 @@ double simulatorRun(const Scenario& s, const fs::path& out) {
 
 int main(int argc, char** argv) {
   int repeat = 3;
+  bool no_csv = false;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--repeat" && i + 1 < argc) {
       repeat = std::max(1, std::atoi(argv[++i]));
+    } else if (a == "--no-csv") {
+      no_csv = true;
     } else if (a == "-h" || a == "--help") {
-      std::printf("usage: morpheus_floor [--repeat N] SCENARIO.yaml...\n");
+      std::printf("usage: morpheus_floor [--repeat N] [--no-csv] SCENARIO.yaml...\n");
       return 0;
     } else {
       files.push_back(a);
     }
   }
   if (files.empty()) {
-    std::fprintf(stderr, "usage: morpheus_floor [--repeat N] SCENARIO.yaml...\n");
+    std::fprintf(stderr, "usage: morpheus_floor [--repeat N] [--no-csv] SCENARIO.yaml...\n");
     return 2;
   }
   char tmpl[] = "/tmp/morpheus_floor_XXXXXX";
@@ -133,6 +137,7 @@ int main(int argc, char** argv) {
     Scenario rk4 = s;
     rk4.integrator.method = IntegratorMethod::kRk4;
     rk4.integrator.substeps = 1;
+    if (no_csv) rk4.output.csv = false;
     std::vector<double> fl, r4, def;
     Eigen::Vector3d p;
     for (int k = 0; k < repeat; ++k) {
