@@ -118,3 +118,28 @@ TEST(Rk4, FourthOrderConvergence) {
   EXPECT_GT(e1 / e2, 10.0);
   EXPECT_LT(e1 / e2, 24.0);
 }
+
+// The error control is translation invariant (the position's error weight does not grow with the
+// distance from the world origin): the same manoeuvre flown 1 km away follows the same relative
+// trajectory. With a relative tolerance on |p_W| it would be allowed 1000 times the error per step.
+TEST(CvodeExactActuators, TrajectoryRelativeToStartDoesNotDependOnTheOrigin) {
+  Scenario near = manoeuvre(IntegratorMethod::kCvodeAdams);
+  Scenario far = near;
+  const Eigen::Vector3d offset(1000.0, -2000.0, 500.0);
+  far.initial.p_W += offset;
+  const auto a = simulate(near), b = simulate(far);
+  ASSERT_TRUE(a.ok && b.ok);
+  const auto ref = simulate(manoeuvre(IntegratorMethod::kRk4));
+  double max_d = 0.0, max_ref = 0.0;
+  for (std::size_t k = 0; k < a.x.size(); ++k) {
+    const Eigen::Vector3d pa = a.x[k].segment<3>(idx::kP), pb = b.x[k].segment<3>(idx::kP) - offset;
+    max_d = std::max(max_d, (pa - pb).norm());
+    max_ref = std::max(max_ref, (pb - ref.x[k].segment<3>(idx::kP)).norm());
+  }
+  std::printf("1 km from the origin: max |dp| against the same flight at the origin %.3g m, against RK4 %.3g m\n",
+              max_d, max_ref);
+  // Both runs carry the integration error of the default tolerances (< 1e-6 m, above); the far one
+  // must take the same steps: only rounding of the larger coordinates separates them.
+  EXPECT_LE(max_ref, 1e-6);
+  EXPECT_LE(max_d, 1e-8);  // measured 2e-10 m: rounding of coordinates ~2000 m (ulp 4.5e-13 m)
+}

@@ -34,11 +34,30 @@ const char* methodName(IntegratorMethod m) {
   return "?";
 }
 
+// Error weights of the reduced state, ewt_i = 1 / (rtol |y_i| + atol_i), except that
+//  - position gets rtol x 1 m in place of rtol |p_W|: its error should not depend on how far the
+//    vehicle is from the world origin (a relative tolerance on an absolute position lets a flight
+//    at 50 m accumulate 50 times the error of one at 1 m);
+//  - L_B (N m s) gets atol times the smallest principal moment of inertia, so that the bound it
+//    puts on w_B is no looser than atol (rad/s).
+struct ReducedWeights {
+  double rtol = 1e-10, atol = 1e-10, atol_L = 1e-10;
+  ReducedWeights() = default;
+  ReducedWeights(const Model& model, const IntegratorConfig& config)
+      : rtol(config.rtol),
+        atol(config.atol),
+        atol_L(config.atol * Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(model.J_B).eigenvalues().minCoeff()) {}
+  void apply(const double* y, double* ewt) const {
+    for (int k = ridx::kP; k < ridx::kP + 3; ++k) ewt[k] = 1.0 / (rtol * 1.0 + atol);
+    for (int k = ridx::kV; k < ridx::kL; ++k) ewt[k] = 1.0 / (rtol * std::abs(y[k]) + atol);
+    for (int k = ridx::kL; k < ridx::kSize; ++k) ewt[k] = 1.0 / (rtol * std::abs(y[k]) + atol_L);
+  }
+};
+
 // RAII owner of every SUNDIALS object; destroyed in reverse order of creation.
 struct Integrator::Cvode {
   SUNContext ctx = nullptr;
   N_Vector y = nullptr;
-  N_Vector atol = nullptr;  // reduced state: per-component absolute tolerances
   void* mem = nullptr;
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
@@ -63,9 +82,14 @@ struct Integrator::Cvode {
     if (NLS) SUNNonlinSolFree(NLS);
     if (LS) SUNLinSolFree(LS);
     if (A) SUNMatDestroy(A);
-    if (atol) N_VDestroy(atol);
     if (y) N_VDestroy(y);
     if (ctx) SUNContext_Free(&ctx);
+  }
+
+  ReducedWeights weights;  // reduced: error weights
+  static int ewtFn(N_Vector y, N_Vector ewt, void* user_data) {
+    static_cast<Cvode*>(user_data)->weights.apply(N_VGetArrayPointer(y), N_VGetArrayPointer(ewt));
+    return 0;
   }
 
   static int rhsFn(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
@@ -118,10 +142,14 @@ struct Integrator::Cvode {
 struct Integrator::Erk {
   SUNContext ctx = nullptr;
   N_Vector y = nullptr;
-  N_Vector atol = nullptr;  // reduced state: per-component absolute tolerances
   void* mem = nullptr;
   const Model* model = nullptr;
   bool reduced = false;  // exact actuators: y is the reduced body state
+  ReducedWeights weights;
+  static int ewtFn(N_Vector y, N_Vector ewt, void* user_data) {
+    static_cast<Erk*>(user_data)->weights.apply(N_VGetArrayPointer(y), N_VGetArrayPointer(ewt));
+    return 0;
+  }
   ActuatorFlow flow;
   ActuatorCommand cmd;
   double h_next = 0.0;  // s, the step the previous tick would have taken next
@@ -129,7 +157,6 @@ struct Integrator::Erk {
   char last_error[512] = {0};
   ~Erk() {
     if (mem) ERKStepFree(&mem);
-    if (atol) N_VDestroy(atol);
     if (y) N_VDestroy(y);
     if (ctx) SUNContext_Free(&ctx);
   }
@@ -163,17 +190,6 @@ void createContextAndVector(SUNContext& ctx, N_Vector& y, int n, bool fast_ops) 
   N_VConst(0.0, y);
   NV_Ith_S(y, idx::kQ) = 1.0;
 }
-// Absolute tolerances of the reduced state: atol for p_W, v_W, q_WB; for L_B = J w_B + h_B
-// (N m s) atol times the smallest principal moment of inertia, so that the bound it puts on
-// w_B is no looser than atol (rad/s) in the full state.
-N_Vector reducedAbsoluteTolerances(const Model& model, double atol, SUNContext ctx) {
-  N_Vector v = N_VNew_Serial(ridx::kSize, ctx);
-  if (!v) throw std::runtime_error("N_VNew_Serial failed");
-  N_VConst(atol, v);
-  const double j_min = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(model.J_B).eigenvalues().minCoeff();
-  for (int k = 0; k < 3; ++k) NV_Ith_S(v, ridx::kL + k) = atol * j_min;
-  return v;
-}
 }  // namespace
 
 Integrator::Integrator(const Model& model, const IntegratorConfig& config) : model_(model), config_(config) {
@@ -189,8 +205,8 @@ Integrator::Integrator(const Model& model, const IntegratorConfig& config) : mod
     if (!e.mem) throw std::runtime_error("ERKStepCreate failed");
     check(ERKStepSetErrHandlerFn(e.mem, &Erk::errFn, &e), "ERKStepSetErrHandlerFn");
     if (e.reduced) {
-      e.atol = reducedAbsoluteTolerances(model_, config_.atol, e.ctx);
-      check(ERKStepSVtolerances(e.mem, config_.rtol, e.atol), "ERKStepSVtolerances");
+      e.weights = ReducedWeights(model_, config_);
+      check(ERKStepWFtolerances(e.mem, &Erk::ewtFn), "ERKStepWFtolerances");
     } else {
       check(ERKStepSStolerances(e.mem, config_.rtol, config_.atol), "ERKStepSStolerances");
     }
@@ -213,14 +229,16 @@ Integrator::Integrator(const Model& model, const IntegratorConfig& config) : mod
   check(CVodeSetErrHandlerFn(c.mem, &Cvode::errFn, &c), "CVodeSetErrHandlerFn");
   check(CVodeInit(c.mem, &Cvode::rhsFn, 0.0, c.y), "CVodeInit");
   if (c.reduced) {
-    c.atol = reducedAbsoluteTolerances(model_, config_.atol, c.ctx);
-    check(CVodeSVtolerances(c.mem, config_.rtol, c.atol), "CVodeSVtolerances");
+    c.weights = ReducedWeights(model_, config_);
+    check(CVodeWFtolerances(c.mem, &Cvode::ewtFn), "CVodeWFtolerances");
   } else {
     check(CVodeSStolerances(c.mem, config_.rtol, config_.atol), "CVodeSStolerances");
   }
   check(CVodeSetUserData(c.mem, &c), "CVodeSetUserData");
   check(CVodeSetMaxNumSteps(c.mem, config_.max_steps), "CVodeSetMaxNumSteps");
   if (config_.max_step > 0.0) check(CVodeSetMaxStep(c.mem, config_.max_step), "CVodeSetMaxStep");
+  const int max_order = config_.max_order > 0 ? config_.max_order : (adams && c.reduced ? 3 : 0);
+  if (max_order > 0) check(CVodeSetMaxOrd(c.mem, max_order), "CVodeSetMaxOrd");
   if (adams) {
     // The body and actuator lags of tens of ms are non-stiff: fixed-point iteration, no Jacobian.
     c.NLS = SUNNonlinSol_FixedPoint(c.y, 0, c.ctx);

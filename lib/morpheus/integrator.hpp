@@ -31,6 +31,11 @@ struct IntegratorConfig {
   double max_step = 0.0;       // s, CVODE maximum internal step; 0 = no limit beyond the tick
   long max_steps = 5000;       // CVODE internal steps allowed per tick
   int substeps = 10;           // RK4 steps per tick
+  // CVODE's maximum method order; 0: automatic, i.e. 3 for Adams with exact actuators (its
+  // history spans a kink of the solution at every tick boundary, where higher orders do not
+  // pay: measured 5 % fewer instructions at the same accuracy), else CVODE's default (12 Adams,
+  // 5 BDF).
+  int max_order = 0;
   // Keep CVODE's history across a tick boundary when the held input did not change and the
   // state was not modified; false restarts at every tick.
   bool continue_history = true;

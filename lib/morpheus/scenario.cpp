@@ -408,6 +408,15 @@ void readIntegrator(MapReader& top, Scenario& s) {
     if (v < 1 || v > 100000000) failAt(m, r.childPath("max_steps"), src, "expected an integer in [1, 1e8]");
     s.integrator.max_steps = static_cast<long>(v);
   }
+  if (YAML::Node m = r.get("max_order")) {
+    const long long v = readInteger(m, r.childPath("max_order"), src);
+    const int limit = s.integrator.method == IntegratorMethod::kCvodeBdf ? 5 : 12;
+    if (v < 0 || v > limit) {
+      failAt(m, r.childPath("max_order"), src,
+             "expected 0 (automatic) or an order in [1, " + std::to_string(limit) + "] for this method");
+    }
+    s.integrator.max_order = static_cast<int>(v);
+  }
   if (YAML::Node m = r.get("substeps")) {
     const long long v = readInteger(m, r.childPath("substeps"), src);
     if (v < 1 || v > 100000) failAt(m, r.childPath("substeps"), src, "expected an integer in [1, 100000]");

@@ -322,6 +322,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
                      {"continue_history", s.integrator.continue_history},
                      {"reuse_initial_step", s.integrator.reuse_initial_step},
                      {"exact_actuators", st.exact_actuators},
+                     {"max_order", s.integrator.max_order},
                      {"ticks", st.ticks},
                      {"restarts", st.restarts},
                      {"steps", st.steps},
