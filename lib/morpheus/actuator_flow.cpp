@@ -155,18 +155,13 @@ void reducedRhs(const Model& m, const ActuatorFlow& flow, double t, const double
   double sa[4], ca[4], sb[4], cb[4], omega[8];
   flow.trigAt(t, sa, ca, sb, cb, omega);
   const ArmSums s = armSums(m, sa, ca, sb, cb, omega);
-  const double qw = y[ridx::kQ], qx = y[ridx::kQ + 1], qy = y[ridx::kQ + 2], qz = y[ridx::kQ + 3];
-  const Eigen::Quaterniond q_WB(qw, qx, qy, qz);
+  const Eigen::Quaterniond q_WB(y[ridx::kQ], y[ridx::kQ + 1], y[ridx::kQ + 2], y[ridx::kQ + 3]);
   const Eigen::Map<const Eigen::Vector3d> L_B(y + ridx::kL);
   const Eigen::Vector3d w_B = m.J_B_inv * (L_B - s.h_B);
   Eigen::Map<Eigen::Vector3d>(ydot + ridx::kP) = Eigen::Map<const Eigen::Vector3d>(y + ridx::kV);
   // As in rhs(): rotate with the normalised quaternion.
   Eigen::Map<Eigen::Vector3d>(ydot + ridx::kV) = m.g_W + q_WB.normalized() * s.f_B / m.mass;
-  const double wx = w_B.x(), wy = w_B.y(), wz = w_B.z();
-  ydot[ridx::kQ + 0] = 0.5 * (-qx * wx - qy * wy - qz * wz);
-  ydot[ridx::kQ + 1] = 0.5 * (qw * wx + qy * wz - qz * wy);
-  ydot[ridx::kQ + 2] = 0.5 * (qw * wy + qz * wx - qx * wz);
-  ydot[ridx::kQ + 3] = 0.5 * (qw * wz + qx * wy - qy * wx);
+  quaternionRate(y + ridx::kQ, w_B, ydot + ridx::kQ);
   Eigen::Map<Eigen::Vector3d>(ydot + ridx::kL) = s.tau_B - w_B.cross(L_B);
 }
 

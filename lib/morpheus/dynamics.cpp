@@ -141,19 +141,13 @@ void rhs(const Model& m, const ActuatorCommand& cmd, const double* x, double* xd
   const BodyWrench wr = bodyWrench(m, x, xdot, trig);
 
   const Eigen::Map<const Eigen::Vector3d> v_W(x + idx::kV);
-  const double qw = x[idx::kQ], qx = x[idx::kQ + 1], qy = x[idx::kQ + 2], qz = x[idx::kQ + 3];
-  const Eigen::Quaterniond q_WB(qw, qx, qy, qz);
-  const Eigen::Map<const Eigen::Vector3d> w_B(x + idx::kW);
+  const Eigen::Quaterniond q_WB(x[idx::kQ], x[idx::kQ + 1], x[idx::kQ + 2], x[idx::kQ + 3]);
+  const Eigen::Vector3d w_B = Eigen::Map<const Eigen::Vector3d>(x + idx::kW);
 
   Eigen::Map<Eigen::Vector3d>(xdot + idx::kP) = v_W;
   // The quaternion may drift slightly off unit length between ticks; rotate with the normalised one.
   Eigen::Map<Eigen::Vector3d>(xdot + idx::kV) = m.g_W + q_WB.normalized() * wr.f_B / m.mass;
-  // q' = 1/2 q (x) [0, w]
-  const double wx = w_B.x(), wy = w_B.y(), wz = w_B.z();
-  xdot[idx::kQ + 0] = 0.5 * (-qx * wx - qy * wy - qz * wz);
-  xdot[idx::kQ + 1] = 0.5 * (qw * wx + qy * wz - qz * wy);
-  xdot[idx::kQ + 2] = 0.5 * (qw * wy + qz * wx - qx * wz);
-  xdot[idx::kQ + 3] = 0.5 * (qw * wz + qx * wy - qy * wx);
+  quaternionRate(x + idx::kQ, w_B, xdot + idx::kQ);
   const Eigen::Vector3d Jw = m.J_B * w_B;
   Eigen::Map<Eigen::Vector3d>(xdot + idx::kW) = m.J_B_inv * (wr.tau_B() - w_B.cross(Jw));
   if (wrench_out) *wrench_out = wr;

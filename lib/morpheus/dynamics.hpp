@@ -137,6 +137,16 @@ bool sameCommand(const ActuatorCommand& a, const ActuatorCommand& b);
 // Initial actuator states equal to the command (no start-up transient).
 void setActuatorsToCommand(const ActuatorCommand& cmd, StateVector& x);
 
+// Quaternion kinematics q' = 1/2 q (x) [0, w] for q (w first) and the body rate w_B.
+inline void quaternionRate(const double* q, const Eigen::Vector3d& w_B, double* q_dot) {
+  const double qw = q[0], qx = q[1], qy = q[2], qz = q[3];
+  const double wx = w_B.x(), wy = w_B.y(), wz = w_B.z();
+  q_dot[0] = 0.5 * (-qx * wx - qy * wy - qz * wz);
+  q_dot[1] = 0.5 * (qw * wx + qy * wz - qz * wy);
+  q_dot[2] = 0.5 * (qw * wy + qz * wx - qx * wz);
+  q_dot[3] = 0.5 * (qw * wz + qx * wy - qy * wx);
+}
+
 // Rotation body-to-world from the state's quaternion (w first).
 Eigen::Matrix3d rotationWB(const StateVector& x);
 Eigen::Quaterniond quaternionWB(const StateVector& x);
