@@ -79,7 +79,10 @@ constexpr char kDigitPairs[] =
 char* formatShortest(double v, char* p) {
   if (!std::isfinite(v)) {  // as fmt: "nan", "-nan", "inf", "-inf"
     if (std::signbit(v)) *p++ = '-';
-    std::memcpy(p, std::isnan(v) ? "nan" : "inf", 3);
+    const char* word = std::isnan(v) ? "nan" : "inf";
+    p[0] = word[0];
+    p[1] = word[1];
+    p[2] = word[2];
     return p + 3;
   }
   if (std::signbit(v)) {
