@@ -116,7 +116,7 @@ TEST(CsvWriter, BackgroundWriterMatchesSynchronousWriterAndRoundTrips) {
 TEST(CsvWriter, RepeatedValuesReadBackExactly) {
   TempDir tmp;
   const fs::path p = tmp.path / "repeat.csv";
-  const int cols = 6, rows = 400;
+  const int cols = 8, rows = 400;
   std::vector<double> data(static_cast<std::size_t>(rows) * cols);
   for (int r = 0; r < rows; ++r) {
     double* v = &data[static_cast<std::size_t>(r) * cols];
@@ -126,6 +126,8 @@ TEST(CsvWriter, RepeatedValuesReadBackExactly) {
     v[3] = std::nextafter(1.0, 2.0 * ((r / 3) % 2));  // 1 - ulp / 1 + ulp every 3 rows
     v[4] = r % 50 == 0 ? std::nan("") : 2.5;         // NaN now and then
     v[5] = r < 200 ? -1e-300 : 1e300;                 // one change
+    v[6] = v[5];                                      // equal to the previous column
+    v[7] = r % 2 ? v[6] : -v[6];                      // equal to it every other row
   }
   {
     CsvWriter w(p.string(), columnNames(cols));

@@ -100,7 +100,7 @@ char* formatShortest(double v, char* p) {
   // divisions (short dependency chains), then skip the leading zeros. Digits are moved with
   // fixed-size copies (no memmove calls); hence the room the caller leaves after p.
   const std::uint64_t s = dec.significand;
-  char digits[48] = {};
+  char digits[48];  // 17 digits used; the rest only read by the fixed-size copies (never output)
   const auto hi = static_cast<std::uint32_t>(s / 100000000u);
   const auto lo = static_cast<std::uint32_t>(s % 100000000u);
   auto write4 = [](std::uint32_t x, char* out) {  // exactly 4 digits of x < 10000
@@ -167,11 +167,16 @@ void CsvWriter::formatRow(const double* values) {
   char* p = start;
   for (std::size_t i = 0; i < n; ++i) {
     // A column whose value is bitwise the one of the previous row (a held setpoint, a flag,
-    // a servo at its stop) reuses that row's text.
+    // a servo at its stop), or of the previous column (a co-axial pair's equal speeds), reuses
+    // that text.
     std::uint64_t bits;
     std::memcpy(&bits, &values[i], sizeof bits);
     FieldCache& c = cache_[i];
     if (c.length > 0 && bits == c.bits) {
+      std::memcpy(p, c.text, sizeof c.text);
+      p += c.length;
+    } else if (i > 0 && bits == cache_[i - 1].bits) {
+      c = cache_[i - 1];
       std::memcpy(p, c.text, sizeof c.text);
       p += c.length;
     } else {
