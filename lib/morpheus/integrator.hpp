@@ -1,6 +1,8 @@
 // Time integration of the model over one control tick with the command held (zero-order hold).
 //
-// CVODE (SUNDIALS 6.4) is restarted at every tick whose held input differs from the last one:
+// With exact actuators (the default, actuator_flow.hpp) CVODE integrates the 13 body states and
+// keeps one history across all ticks. With the full 37-state integration it is restarted at every
+// tick whose held input differs from the last one:
 // CVodeReInit at t_k and a stop time at t_{k+1}, so the integrator never smooths across the jump
 // of the held input. When the input and the state are unchanged at a tick, there is no jump and
 // CVODE continues its history with the new stop time (exact same solution, no order-1 restart).
@@ -36,8 +38,9 @@ struct IntegratorConfig {
   // pay: measured 5 % fewer instructions at the same accuracy), else CVODE's default (12 Adams,
   // 5 BDF).
   int max_order = 0;
-  // Keep CVODE's history across a tick boundary when the held input did not change and the
-  // state was not modified; false restarts at every tick.
+  // Keep CVODE's history across a tick boundary where nothing jumps: with exact actuators when
+  // the state is the one the last tick left (whatever the command), with the full state when
+  // also the held input did not change. false restarts at every tick.
   bool continue_history = true;
   // Start each restart with the first step the previous restart took instead of CVODE's
   // estimate (saves its step-size search; the error test still applies).
