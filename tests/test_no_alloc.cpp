@@ -50,10 +50,10 @@ namespace {
 const std::string kScenarios = std::string(MORPHEUS_SOURCE_DIR) + "/scenarios/";
 
 // Allocations made by `ticks` control ticks after a warm-up, with a CSV row logged every tick.
-long allocationsPerRun(const Scenario& s, long ticks) {
+long allocationsPerRun(const Scenario& s, long ticks, bool writer_thread = false) {
   Simulation sim(s);
   const std::string path = (std::filesystem::temp_directory_path() / "morpheus_noalloc.csv").string();
-  CsvWriter csv(path, csvColumns(s));
+  CsvWriter csv(path, csvColumns(s), writer_thread);
   std::vector<double> row(csv.numColumns(), 0.0);
   auto tick = [&] {
     EXPECT_TRUE(sim.prepareTick());
@@ -94,6 +94,15 @@ TEST(NoAllocation, ClosedLoopTicks) {
   }
   const Scenario lock = loadScenario(kScenarios + "gimbal_lock.yaml", {"duration=5"});
   EXPECT_EQ(allocationsPerRun(lock, 3000), 0) << "gimbal lock (weighted allocation)";
+  // The full 37-state path (CVODE restarted at every tick), and the CSV writer thread (counted in
+  // both threads: the hook is process-wide).
+  for (const char* method : {"cvode_adams", "cvode_bdf", "arkode_erk"}) {
+    const Scenario full = loadScenario(kScenarios + "pose_steps.yaml",
+                                       {std::string("integrator.method=") + method, "integrator.exact_actuators=false"});
+    EXPECT_EQ(allocationsPerRun(full, 2000), 0) << method << ", full state";
+  }
+  const Scenario s = loadScenario(kScenarios + "pose_steps.yaml");
+  EXPECT_EQ(allocationsPerRun(s, 20000, true), 0) << "writer thread";
 }
 
 TEST(NoAllocation, OpenLoopTicks) {
