@@ -1,6 +1,7 @@
 # Open-loop manoeuvre: every arm tilted alike (a net force, no lever torque), collective speed
 # around hover (606.5 rad/s) and a co-axial speed difference that yaws the body. Linear interpolation
-# between the points gives a new command at every 1 kHz tick: the case where CVODE restarts each tick.
+# between the points gives a new command at every 1 kHz tick (with integrator.exact_actuators: false,
+# the case where CVODE restarts at each tick).
 # Used for the real-time-factor figure of the plant (README, Performance).
 name: open_loop_manoeuvre
 description: Tilt-and-yaw open-loop manoeuvre, commands changing at every control tick

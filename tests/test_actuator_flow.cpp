@@ -289,12 +289,13 @@ TEST(ActuatorFlow, TrigAtMatchesStdSinCosOfTheAngles) {
     flow.begin(m, cmd, x0.data(), t0);
     for (int i = 0; i <= 60; ++i) {
       const double t = t0 + 0.2 * i / 60.0;
-      double a[4], b[4], w[8], sa[4], ca[4], sb[4], cb[4], w2[8];
+      double a[4], b[4], w[8], w2[8];
+      GimbalTrig g;
       flow.at(t, a, b, w);
-      flow.trigAt(t, sa, ca, sb, cb, w2);
+      flow.trigAt(t, g, w2);
       for (int k = 0; k < 4; ++k) {
-        const double e[4] = {sa[k] - std::sin(a[k]), ca[k] - std::cos(a[k]), sb[k] - std::sin(b[k]),
-                             cb[k] - std::cos(b[k])};
+        const double e[4] = {g.sa[k] - std::sin(a[k]), g.ca[k] - std::cos(a[k]), g.sb[k] - std::sin(b[k]),
+                             g.cb[k] - std::cos(b[k])};
         for (double d : e) {
           EXPECT_LE(std::abs(d), 1e-15) << "arm " << k << " tau = " << t - t0;
           worst = std::max(worst, std::abs(d));

@@ -58,7 +58,6 @@ inline void ActuatorFlow::servoAt(int k, double tau, double e_ts, double& a, dou
   }
 }
 
-
 // sin and cos of the servo angle at tau: a = c - delta (exponential segments) or a = a0 + delta
 // (rate-limited segment), with sin/cos of c and a0 taken at begin().
 inline void ActuatorFlow::servoTrig(int k, double tau, double e_ts, double& s, double& c) const {
@@ -76,14 +75,13 @@ inline void ActuatorFlow::servoTrig(int k, double tau, double e_ts, double& s, d
   }
 }
 
-void ActuatorFlow::trigAt(double t, double* sin_alpha, double* cos_alpha, double* sin_beta, double* cos_beta,
-                          double* omega) const {
+void ActuatorFlow::trigAt(double t, GimbalTrig& g, double* omega) const {
   const double tau = t - t0_;
   const double e_tm = std::exp(-tau * inv_tm_);
   const double e_ts = std::exp(-tau * inv_ts_);
   for (int j = 0; j < kNumRotors; ++j) omega[j] = rotor_c_[j] + rotor_d_[j] * e_tm;
-  for (int k = 0; k < 4; ++k) servoTrig(k, tau, e_ts, sin_alpha[k], cos_alpha[k]);
-  for (int k = 0; k < 4; ++k) servoTrig(4 + k, tau, e_ts, sin_beta[k], cos_beta[k]);
+  for (int k = 0; k < 4; ++k) servoTrig(k, tau, e_ts, g.sa[k], g.ca[k]);
+  for (int k = 0; k < 4; ++k) servoTrig(4 + k, tau, e_ts, g.sb[k], g.cb[k]);
 }
 
 void ActuatorFlow::at(double t, double* alpha, double* beta, double* omega) const {
@@ -121,14 +119,13 @@ struct ArmSums {
 };
 
 // u_i = [sin a cos b, -sin b, cos a cos b] from the sines and cosines of the gimbal angles.
-inline ArmSums armSums(const Model& m, const double* sa, const double* ca, const double* sb, const double* cb,
-                       const double* omega) {
+inline ArmSums armSums(const Model& m, const GimbalTrig& g, const double* omega) {
   const double ct = m.params.rotor.thrust_coefficient;
   const double cq = m.params.rotor.drag_coefficient;
   const double Ir = m.params.rotor.inertia;
   ArmSums s;
   for (int i = 0; i < kNumArms; ++i) {
-    const Eigen::Vector3d u(sa[i] * cb[i], -sb[i], ca[i] * cb[i]);
+    const Eigen::Vector3d u(g.sa[i] * g.cb[i], -g.sb[i], g.ca[i] * g.cb[i]);
     const double Wu = omega[2 * i], Wl = omega[2 * i + 1];  // s = +1 upper, -1 lower
     const Eigen::Vector3d t_B = (ct * (Wu * Wu + Wl * Wl)) * u;
     s.f_B += t_B;
@@ -141,20 +138,16 @@ inline ArmSums armSums(const Model& m, const double* sa, const double* ca, const
 }  // namespace
 
 Eigen::Vector3d rotorMomentum(const Model& m, const double* x) {
-  double sa[4], ca[4], sb[4], cb[4];
-  for (int i = 0; i < 4; ++i) {
-    sa[i] = std::sin(x[idx::kAlpha + i]);
-    ca[i] = std::cos(x[idx::kAlpha + i]);
-    sb[i] = std::sin(x[idx::kBeta + i]);
-    cb[i] = std::cos(x[idx::kBeta + i]);
-  }
-  return armSums(m, sa, ca, sb, cb, x + idx::kOmega).h_B;
+  GimbalTrig g;
+  gimbalTrig(x, g);
+  return armSums(m, g, x + idx::kOmega).h_B;
 }
 
 void reducedRhs(const Model& m, const ActuatorFlow& flow, double t, const double* y, double* ydot) {
-  double sa[4], ca[4], sb[4], cb[4], omega[8];
-  flow.trigAt(t, sa, ca, sb, cb, omega);
-  const ArmSums s = armSums(m, sa, ca, sb, cb, omega);
+  GimbalTrig g;
+  double omega[kNumRotors];
+  flow.trigAt(t, g, omega);
+  const ArmSums s = armSums(m, g, omega);
   const Eigen::Quaterniond q_WB(y[ridx::kQ], y[ridx::kQ + 1], y[ridx::kQ + 2], y[ridx::kQ + 3]);
   const Eigen::Map<const Eigen::Vector3d> L_B(y + ridx::kL);
   const Eigen::Vector3d w_B = m.J_B_inv * (L_B - s.h_B);
@@ -174,9 +167,10 @@ void toReduced(const Model& m, const double* x, double* y) {
 void fromReduced(const Model& m, const ActuatorFlow& flow, double t, const double* y, double* x) {
   for (int k = 0; k < 10; ++k) x[k] = y[k];
   flow.writeState(t, x);
-  double sa[4], ca[4], sb[4], cb[4], omega[8];
-  flow.trigAt(t, sa, ca, sb, cb, omega);
-  const Eigen::Vector3d h_B = armSums(m, sa, ca, sb, cb, omega).h_B;
+  GimbalTrig g;
+  double omega[kNumRotors];
+  flow.trigAt(t, g, omega);
+  const Eigen::Vector3d h_B = armSums(m, g, omega).h_B;
   Eigen::Map<Eigen::Vector3d>(x + idx::kW) = m.J_B_inv * (Eigen::Map<const Eigen::Vector3d>(y + ridx::kL) - h_B);
 }
 

@@ -51,11 +51,10 @@ class ActuatorFlow {
   void rates(double t, double* alpha_dot, double* beta_dot, double* omega_dot) const;
   // Write the actuator states at t into the full state vector.
   void writeState(double t, double* x) const;
-  // Rotor speeds at t and the sines and cosines of every servo angle at t (for the right-hand
+  // Rotor speeds at t and the sines and cosines of every gimbal angle at t (for the right-hand
   // side: by angle addition from values taken at begin(), so no sin/cos call in the common case
-  // of a small angle change since t0; equal to std::sin/std::cos of at()'s angles to rounding).
-  void trigAt(double t, double* sin_alpha, double* cos_alpha, double* sin_beta, double* cos_beta,
-              double* omega) const;
+  // of a small angle change since t0; equal to gimbalTrig() of at()'s angles to rounding).
+  void trigAt(double t, GimbalTrig& trig, double* omega) const;
 
  private:
   double t0_ = 0.0;

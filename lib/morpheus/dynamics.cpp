@@ -160,9 +160,13 @@ void setActuatorsToCommand(const ActuatorCommand& cmd, StateVector& x) {
   x.segment<8>(idx::kOmega) = cmd.omega;
 }
 
-void applyTick(const Model& m, const ActuatorCommand& cmd, StateVector& x, bool input_changed) {
+void renormalizeQuaternion(StateVector& x, bool force) {
   const double n = x.segment<4>(idx::kQ).norm();
-  if (input_changed || std::abs(n - 1.0) > kQuaternionNormTolerance) x.segment<4>(idx::kQ) /= n;
+  if (force || std::abs(n - 1.0) > kQuaternionNormTolerance) x.segment<4>(idx::kQ) /= n;
+}
+
+void applyTick(const Model& m, const ActuatorCommand& cmd, StateVector& x, bool input_changed) {
+  renormalizeQuaternion(x, input_changed);
   if (m.ideal_actuators) setActuatorsToCommand(cmd, x);
 }
 

@@ -129,6 +129,8 @@ void rhs(const Model& model, const ActuatorCommand& cmd, const double* x, double
 // input a drift below that is left alone so that CVODE can keep its history (the RHS rotates with
 // the normalised quaternion, and q' = q (x) [0, w] / 2 is scale-invariant).
 constexpr double kQuaternionNormTolerance = 1e-9;
+// Renormalise q_WB if `force` or if |q| has drifted from 1 by more than kQuaternionNormTolerance.
+void renormalizeQuaternion(StateVector& x, bool force);
 void applyTick(const Model& model, const ActuatorCommand& cmd, StateVector& x, bool input_changed);
 
 // Bitwise equality of two commands (an unchanged held input).

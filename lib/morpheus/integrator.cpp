@@ -41,6 +41,7 @@ const char* methodName(IntegratorMethod m) {
 //  - L_B (N m s) gets atol times the smallest principal moment of inertia, so that the bound it
 //    puts on w_B is no looser than atol (rad/s).
 struct ReducedWeights {
+  static constexpr double kPositionScale = 1.0;  // m, stands in for |p_W| in the relative part
   double rtol = 1e-10, atol = 1e-10, atol_L = 1e-10;
   ReducedWeights() = default;
   ReducedWeights(const Model& model, const IntegratorConfig& config)
@@ -48,7 +49,7 @@ struct ReducedWeights {
         atol(config.atol),
         atol_L(config.atol * Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(model.J_B).eigenvalues().minCoeff()) {}
   void apply(const double* y, double* ewt) const {
-    for (int k = ridx::kP; k < ridx::kP + 3; ++k) ewt[k] = 1.0 / (rtol * 1.0 + atol);
+    for (int k = ridx::kP; k < ridx::kP + 3; ++k) ewt[k] = 1.0 / (rtol * kPositionScale + atol);
     for (int k = ridx::kV; k < ridx::kL; ++k) ewt[k] = 1.0 / (rtol * std::abs(y[k]) + atol);
     for (int k = ridx::kL; k < ridx::kSize; ++k) ewt[k] = 1.0 / (rtol * std::abs(y[k]) + atol_L);
   }
@@ -92,13 +93,17 @@ struct Integrator::Cvode {
     return 0;
   }
 
-  static int rhsFn(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
-    auto* self = static_cast<Cvode*>(user_data);
-    if (self->reduced) {
-      reducedRhs(*self->model, self->flow, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+  // The right-hand side of whichever state CVODE integrates.
+  void eval(double t, const double* y, double* ydot) const {
+    if (reduced) {
+      reducedRhs(*model, flow, t, y, ydot);
     } else {
-      rhs(*self->model, *self->cmd, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+      rhs(*model, *cmd, y, ydot);
     }
+  }
+
+  static int rhsFn(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
+    static_cast<Cvode*>(user_data)->eval(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
     return 0;
   }
 
@@ -116,11 +121,7 @@ struct Integrator::Cvode {
       const double yj = yd[j];
       const double h = sqrt_eps * std::max(std::abs(yj), 1e-3);
       yd[j] = yj + h;
-      if (self->reduced) {
-        reducedRhs(*self->model, self->flow, t, yd, f1);
-      } else {
-        rhs(*self->model, *self->cmd, yd, f1);
-      }
+      self->eval(t, yd, f1);
       yd[j] = yj;
       double* col = SUNDenseMatrix_Column(J, j);
       for (int i = 0; i < n; ++i) col[i] = (f1[i] - f0[i]) / h;

@@ -28,8 +28,9 @@ struct IntegratorConfig {
   IntegratorMethod method = IntegratorMethod::kCvodeAdams;
   double rtol = 1e-10;         // CVODE/ARKODE relative tolerance
   double atol = 1e-10;         // absolute tolerance of every state component in SI units; with
-                               // exact actuators L_B's is atol times the smallest principal
-                               // moment of inertia (the same bound on w_B)
+                               // exact actuators the position's relative part uses 1 m for |p_W|
+                               // and L_B's atol is atol times the smallest principal moment of
+                               // inertia (the same bound on w_B)
   double max_step = 0.0;       // s, CVODE maximum internal step; 0 = no limit beyond the tick
   long max_steps = 5000;       // CVODE internal steps allowed per tick
   int substeps = 10;           // RK4 steps per tick

@@ -58,8 +58,7 @@ bool Simulation::prepareTick() {
   // (exact actuators), q_WB is renormalised only once it drifts (applyTick).
   const bool restarts_on_change = !integrator_.keepsHistoryAcrossInputChanges();
   if (allocator_) {
-    const double qn = x_.segment<4>(idx::kQ).norm();
-    if (restarts_on_change || std::abs(qn - 1.0) > kQuaternionNormTolerance) x_.segment<4>(idx::kQ) /= qn;
+    renormalizeQuaternion(x_, restarts_on_change);  // before the controller reads q_WB
     closedLoopCommand();
     const bool finite = wrench_cmd_.f_B.allFinite() && wrench_cmd_.tau_B.allFinite() && cmd_.alpha.allFinite() &&
                         cmd_.beta.allFinite() && cmd_.omega.allFinite();
@@ -70,7 +69,7 @@ bool Simulation::prepareTick() {
                         : std::string("allocation failed: non-finite desired wrench or actuator command");
       return false;
     }
-    applyTick(model_, cmd_, x_, false);  // q_WB is done; ideal actuators snap to the command
+    applyTick(model_, cmd_, x_, false);  // q_WB is done above; ideal actuators snap to the command
     return true;
   }
   const ActuatorCommand next = scenario_.schedule.at(time());
