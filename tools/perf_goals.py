@@ -6,8 +6,8 @@
   tools/perf_goals.py --bin /tmp/other/build/app/morpheus-sim
 
 logging   For each integrator (cvode_adams, rk4 with 1 step per tick): wall time of a 60 s
-          pose_steps flight with the CSV at 100 Hz and without a CSV (output.csv=false), best of
-          --repeat, and the difference in percent.
+          pose_steps flight with the CSV at 100 Hz formatted inline, with output.writer_thread,
+          and without a CSV (output.csv=false), best of --repeat, and the differences in percent.
 memory    Peak resident memory (ru_maxrss of the child) of a 60 s and a 3600 s hover: streaming
           output keeps it independent of the duration.
 scaling   Throughput of N simultaneous 300 s runs (N = number of CPUs, one process each) against
@@ -60,8 +60,11 @@ def logging_cost(binary, repeat):
     for label, sets in (("cvode_adams", []), ("rk4 1/tick", ["integrator.method=rk4", "integrator.substeps=1"])):
         base = ["duration=60"] + sets
         with_csv = min(run(binary, scenario, base)[0]["wall_time"] for _ in range(repeat))
+        threaded = min(run(binary, scenario, base + ["output.writer_thread=true"])[0]["wall_time"] for _ in range(repeat))
         without = min(run(binary, scenario, base + ["output.csv=false"])[0]["wall_time"] for _ in range(repeat))
-        print(f"  {label:12s} with CSV {with_csv:.3f} s, without {without:.3f} s: +{100.0 * (with_csv / without - 1):.1f} %")
+        print(f"  {label:12s} with CSV {with_csv:.3f} s (+{100.0 * (with_csv / without - 1):.1f} %), "
+              f"with output.writer_thread {threaded:.3f} s (+{100.0 * (threaded / without - 1):.1f} %), "
+              f"without {without:.3f} s")
 
 
 def memory(binary):
