@@ -330,6 +330,19 @@ TEST(ActuatorFlow, SinCosSmallMatchesStdFunctions) {
     worst_s = std::max(worst_s, ds);
     worst_c = std::max(worst_c, dc);
   }
+  // The short polynomial of |a| <= 1/64, densely (step 3e-8), and its edge.
+  for (int i = 0; i <= 1000000; ++i) {
+    for (const double a : {-1.0 / 64 + (1.0 / 32) * i / 1000000, std::nextafter(1.0 / 64, 1.0),
+                           -std::nextafter(1.0 / 64, 1.0)}) {
+      double s = 0, c = 0;
+      sinCosSmall(a, s, c);
+      const double ds = std::abs(s - std::sin(a)), dc = std::abs(c - std::cos(a));
+      ASSERT_LE(dc, 2e-16) << "a = " << a;
+      if (a != 0) {
+        ASSERT_LE(ds, 4 * kEps * std::abs(std::sin(a))) << "a = " << a;
+      }
+    }
+  }
   for (double a : {1e-300, -1e-12, 3e-9, 0.0, 3e-8, -1e-5}) {
     double s = 0, c = 0;
     sinCosSmall(a, s, c);

@@ -7,6 +7,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <string>
+
+#include <unistd.h>
 
 #include "morpheus/output.hpp"
 #include "morpheus/scenario.hpp"
@@ -52,7 +55,11 @@ const std::string kScenarios = std::string(MORPHEUS_SOURCE_DIR) + "/scenarios/";
 // Allocations made by `ticks` control ticks after a warm-up, with a CSV row logged every tick.
 long allocationsPerRun(const Scenario& s, long ticks, bool writer_thread = false) {
   Simulation sim(s);
-  const std::string path = (std::filesystem::temp_directory_path() / "morpheus_noalloc.csv").string();
+  // One file per process and call: ctest runs this executable's tests as parallel processes.
+  static int call = 0;
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("morpheus_noalloc_" + std::to_string(::getpid()) + "_" + std::to_string(++call) + ".csv"))
+                               .string();
   CsvWriter csv(path, csvColumns(s), writer_thread);
   std::vector<double> row(csv.numColumns(), 0.0);
   auto tick = [&] {

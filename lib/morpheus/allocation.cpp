@@ -63,7 +63,7 @@ Allocator::Allocator(const Model& model, const AllocatorConfig& config) : model_
 }
 
 void Allocator::inverseKinematics(const Eigen::Vector3d& t, double a0, double b0, double hold, double& alpha,
-                                  double& beta, double& omega) const {
+                                  double& beta, double& omega, Eigen::Vector3d* u_B) const {
   const ServoParams& sv = model_.params.servo;
   const RotorParams& ro = model_.params.rotor;
   const double mag = t.norm();
@@ -72,10 +72,15 @@ void Allocator::inverseKinematics(const Eigen::Vector3d& t, double a0, double b0
   if (mag < 1e-12) {  // no direction to point: hold the servos
     alpha = a0;
     beta = b0;
+    if (u_B) *u_B = thrustDirection(alpha, beta);
     return;
   }
+  // The direction the chosen angles give, when known without new sines and cosines.
+  Eigen::Vector3d u_known;
+  bool known = false;
+  const double r_xz = std::sqrt(t.x() * t.x() + t.z() * t.z());  // |t| ~ N: no overflow
   const double a_star = std::atan2(t.x(), t.z());
-  const double b_star = std::atan2(-t.y(), std::sqrt(t.x() * t.x() + t.z() * t.z()));  // |t| ~ N: no overflow
+  const double b_star = std::atan2(-t.y(), r_xz);
   // Equivalent (alpha, beta): (a* + 2k pi, b*), (a* + pi + 2k pi, pi - b*), (a* + pi + 2k pi, -pi - b*).
   double best = INFINITY;
   double a_best = std::min(std::max(a_star, sv.alpha_min), sv.alpha_max);
@@ -97,13 +102,21 @@ void Allocator::inverseKinematics(const Eigen::Vector3d& t, double a0, double b0
   if (hold <= 0.0) {
     alpha = a_best;
     beta = b_best;
+    // Every candidate points along t: (sin(a* + pi), cos(a* + pi)) = -(sin a*, cos a*) and
+    // cos(+-pi - b*) = -cos b* cancel in u; sin(+-pi - b*) = sin b*.
+    if (best < INFINITY) {
+      u_known = t / mag;
+      known = true;
+    }
   } else {
     // Near lock alpha barely changes the thrust direction but the nearest solution can jump:
     // limit the alpha step per control tick to rate_max dt / hold (continuous in hold; at full
     // lock no faster than the servo), then the beta that best points the thrust for that alpha.
     const double max_step = sv.rate_max * config_.control_period / hold;
     alpha = a0 + std::min(std::max(a_best - a0, -max_step), max_step);
-    beta = std::atan2(-t.y(), std::sin(alpha) * t.x() + std::cos(alpha) * t.z());
+    const double sa = std::sin(alpha), ca = std::cos(alpha);
+    const double along = sa * t.x() + ca * t.z();
+    beta = std::atan2(-t.y(), along);
     if (!inRange(beta, sv.beta_min, sv.beta_max)) {
       if (inRange(beta - 2 * M_PI, sv.beta_min, sv.beta_max)) {
         beta -= 2 * M_PI;
@@ -111,9 +124,18 @@ void Allocator::inverseKinematics(const Eigen::Vector3d& t, double a0, double b0
         beta += 2 * M_PI;
       }
     }
+    // beta = atan2(-t_y, along) (2 pi shifts change neither sine nor cosine).
+    const double rho = std::sqrt(t.y() * t.y() + along * along);
+    if (rho > 0.0) {
+      const double sb = -t.y() / rho, cb = along / rho;
+      u_known = Eigen::Vector3d(sa * cb, -sb, ca * cb);
+      known = true;
+    }
   }
+  const double a_free = alpha, b_free = beta;
   alpha = std::min(std::max(alpha, sv.alpha_min), sv.alpha_max);
   beta = std::min(std::max(beta, sv.beta_min), sv.beta_max);
+  if (u_B) *u_B = (known && alpha == a_free && beta == b_free) ? u_known : thrustDirection(alpha, beta);
 }
 
 AllocationResult Allocator::allocate(const Vector6& w_d, const StateVector& x, const ActuatorCommand* previous) const {
@@ -191,12 +213,13 @@ AllocationResult Allocator::allocate(const Vector6& w_d, const StateVector& x, c
     double al = 0, be = 0, om = 0;
     const double a_ref = previous ? previous->alpha[i] : x[idx::kAlpha + i];
     const double b_ref = previous ? previous->beta[i] : x[idx::kBeta + i];
-    inverseKinematics(t.segment<3>(3 * i), a_ref, b_ref, s[i], al, be, om);
+    Eigen::Vector3d u;
+    inverseKinematics(t.segment<3>(3 * i), a_ref, b_ref, s[i], al, be, om, &u);
     res.cmd.alpha[i] = al;
     res.cmd.beta[i] = be;
     res.cmd.omega[2 * i] = om;
     res.cmd.omega[2 * i + 1] = om;
-    t_ach.segment<3>(3 * i) = 2.0 * ct * om * om * thrustDirection(al, be);
+    t_ach.segment<3>(3 * i) = 2.0 * ct * om * om * u;
   }
   res.wrench_achieved = M_ * t_ach;
   res.residual = (res.wrench_achieved - w_d).norm();

@@ -84,9 +84,10 @@ class Allocator {
   const AllocatorConfig& config() const { return config_; }
 
   // IK of one arm: thrust vector -> (alpha, beta, Omega) near the current angles, holding alpha
-  // with weight `hold` in [0, 1].
+  // with weight `hold` in [0, 1]. If u_B is given it receives thrustDirection(alpha, beta), taken
+  // from t and the sines and cosines the IK already has where it can (equal to rounding).
   void inverseKinematics(const Eigen::Vector3d& t, double alpha_now, double beta_now, double hold, double& alpha,
-                         double& beta, double& omega) const;
+                         double& beta, double& omega, Eigen::Vector3d* u_B = nullptr) const;
 
  private:
   const Model& model_;

@@ -77,10 +77,14 @@ void actuatorDerivatives(const Model& m, const ActuatorCommand& cmd, const doubl
 
 void gimbalTrig(const double* x, GimbalTrig& g) {
   for (int i = 0; i < kNumArms; ++i) {
-    g.sa[i] = std::sin(x[idx::kAlpha + i]);
-    g.ca[i] = std::cos(x[idx::kAlpha + i]);
-    g.sb[i] = std::sin(x[idx::kBeta + i]);
-    g.cb[i] = std::cos(x[idx::kBeta + i]);
+    // Angles read into locals first: g may alias x for the compiler, which would then not merge
+    // each sin/cos pair into one sincos call.
+    const double a = x[idx::kAlpha + i], b = x[idx::kBeta + i];
+    const double sa = std::sin(a), ca = std::cos(a), sb = std::sin(b), cb = std::cos(b);
+    g.sa[i] = sa;
+    g.ca[i] = ca;
+    g.sb[i] = sb;
+    g.cb[i] = cb;
   }
 }
 
@@ -105,33 +109,52 @@ BodyWrench bodyWrench(const Model& m, const double* x, const double* xdot, const
   const double ct = m.params.rotor.thrust_coefficient;
   const double cq = m.params.rotor.drag_coefficient;
   const double Ir = m.params.rotor.inertia;
-  const Eigen::Map<const Eigen::Vector3d> w_B(x + idx::kW);
-  BodyWrench wr;
+  // Sums in local scalars (x and xdot may alias anything for the compiler; Eigen temporaries
+  // written to wr every arm cost twice the arithmetic).
+  double f[3] = {0, 0, 0}, lever[3] = {0, 0, 0}, drag[3] = {0, 0, 0}, rotor[3] = {0, 0, 0}, h[3] = {0, 0, 0};
   for (int i = 0; i < kNumArms; ++i) {
     const double sa = trig->sa[i], ca = trig->ca[i], sb = trig->sb[i], cb = trig->cb[i];
-    // u and its partials as in thrustDirection, thrustDirectionDAlpha and thrustDirectionDBeta
-    // (one sin/cos per angle instead of three).
-    const Eigen::Vector3d u(sa * cb, -sb, ca * cb);
+    // u and its time derivative as in thrustDirection, thrustDirectionDAlpha and
+    // thrustDirectionDBeta (one sin/cos per angle instead of three).
+    const double ux = sa * cb, uy = -sb, uz = ca * cb;
     const double ad = xdot[idx::kAlpha + i], bd = xdot[idx::kBeta + i];
-    const Eigen::Vector3d u_dot(ca * cb * ad - sa * sb * bd, -cb * bd, -sa * cb * ad - ca * sb * bd);
-    double thrust = 0.0, drag_axial = 0.0, h_axial = 0.0, h_axial_dot = 0.0;
-    for (int k = 0; k < 2; ++k) {
-      const int j = 2 * i + k;
-      const double W = x[idx::kOmega + j];
-      const double W_dot = xdot[idx::kOmega + j];
-      thrust += ct * W * W;
-      drag_axial += m.spin[j] * cq * W * W;
-      h_axial += m.spin[j] * Ir * W;
-      h_axial_dot += m.spin[j] * Ir * W_dot;
-    }
-    const Eigen::Vector3d t_B = thrust * u;  // N, thrust of the arm's pair
-    wr.f_B += t_B;
-    wr.tau_lever_B += m.p_BA[i].cross(t_B);
-    wr.tau_drag_B -= drag_axial * u;
-    // h = h_axial u;  h' = h_axial' u + h_axial u'
-    const Eigen::Vector3d h = h_axial * u;
-    wr.tau_rotor_B -= h_axial_dot * u + h_axial * u_dot + w_B.cross(h);
+    const double udx = uz * ad - sa * sb * bd, udy = -cb * bd, udz = -ux * ad - ca * sb * bd;
+    const int j0 = 2 * i, j1 = 2 * i + 1;
+    const double W0 = x[idx::kOmega + j0], W1 = x[idx::kOmega + j1];
+    const double s0 = m.spin[j0], s1 = m.spin[j1];
+    const double thrust = ct * (W0 * W0 + W1 * W1);             // N, the arm's pair
+    const double drag_axial = cq * (s0 * W0 * W0 + s1 * W1 * W1);  // N m along u
+    const double h_axial = Ir * (s0 * W0 + s1 * W1);                // N m s along u
+    const double h_axial_dot = Ir * (s0 * xdot[idx::kOmega + j0] + s1 * xdot[idx::kOmega + j1]);
+    const double tx = thrust * ux, ty = thrust * uy, tz = thrust * uz;
+    const Eigen::Vector3d& r = m.p_BA[i];
+    f[0] += tx;
+    f[1] += ty;
+    f[2] += tz;
+    lever[0] += r.y() * tz - r.z() * ty;
+    lever[1] += r.z() * tx - r.x() * tz;
+    lever[2] += r.x() * ty - r.y() * tx;
+    drag[0] -= drag_axial * ux;
+    drag[1] -= drag_axial * uy;
+    drag[2] -= drag_axial * uz;
+    // h_i = h_axial u;  h_i' = h_axial' u + h_axial u'
+    rotor[0] -= h_axial_dot * ux + h_axial * udx;
+    rotor[1] -= h_axial_dot * uy + h_axial * udy;
+    rotor[2] -= h_axial_dot * uz + h_axial * udz;
+    h[0] += h_axial * ux;
+    h[1] += h_axial * uy;
+    h[2] += h_axial * uz;
   }
+  // tau_rotor = -sum_i (h_i' + w x h_i) = -sum_i h_i' - w x h
+  const double wx = x[idx::kW], wy = x[idx::kW + 1], wz = x[idx::kW + 2];
+  rotor[0] -= wy * h[2] - wz * h[1];
+  rotor[1] -= wz * h[0] - wx * h[2];
+  rotor[2] -= wx * h[1] - wy * h[0];
+  BodyWrench wr;
+  wr.f_B = Eigen::Vector3d(f[0], f[1], f[2]);
+  wr.tau_lever_B = Eigen::Vector3d(lever[0], lever[1], lever[2]);
+  wr.tau_drag_B = Eigen::Vector3d(drag[0], drag[1], drag[2]);
+  wr.tau_rotor_B = Eigen::Vector3d(rotor[0], rotor[1], rotor[2]);
   return wr;
 }
 

@@ -97,27 +97,46 @@ char* formatShortest(double v, char* p) {
   // the algorithm behind fmt's "{}"), then fmt's layout for it.
   const auto dec = fmt::detail::dragonbox::to_decimal(v);
   // The significand has at most 17 digits: write it as 9 + 8 digits with independent 32-bit
-  // divisions (short dependency chains), then skip the leading zeros. Digits are moved with
+  // divisions (short dependency chains), then skip the 17 - n leading zeros. Digits are moved with
   // fixed-size copies (no memmove calls); hence the room the caller leaves after p.
   const std::uint64_t s = dec.significand;
+  // Its digit count without a loop: floor(log10(2^bit_width)) via 1233 / 4096 ~ log10(2), plus
+  // one if s reaches the next power of ten.
+  static constexpr std::uint64_t kPow10[18] = {1ull,
+                                               10ull,
+                                               100ull,
+                                               1000ull,
+                                               10000ull,
+                                               100000ull,
+                                               1000000ull,
+                                               10000000ull,
+                                               100000000ull,
+                                               1000000000ull,
+                                               10000000000ull,
+                                               100000000000ull,
+                                               1000000000000ull,
+                                               10000000000000ull,
+                                               100000000000000ull,
+                                               1000000000000000ull,
+                                               10000000000000000ull,
+                                               100000000000000000ull};
+  const int bits = 64 - __builtin_clzll(s);  // s > 0
+  const int guess = (bits * 1233) >> 12;
+  const int n = guess + (s >= kPow10[guess] ? 1 : 0);
   char digits[48];  // 17 digits used; the rest only read by the fixed-size copies (never output)
   const auto hi = static_cast<std::uint32_t>(s / 100000000u);
   const auto lo = static_cast<std::uint32_t>(s % 100000000u);
   auto write4 = [](std::uint32_t x, char* out) {  // exactly 4 digits of x < 10000
     const std::uint32_t a = x / 100, b = x % 100;
-    out[0] = kDigitPairs[2 * a];
-    out[1] = kDigitPairs[2 * a + 1];
-    out[2] = kDigitPairs[2 * b];
-    out[3] = kDigitPairs[2 * b + 1];
+    std::memcpy(out, kDigitPairs + 2 * a, 2);
+    std::memcpy(out + 2, kDigitPairs + 2 * b, 2);
   };
   digits[0] = static_cast<char>('0' + hi / 100000000u);
   write4((hi / 10000u) % 10000u, digits + 1);
   write4(hi % 10000u, digits + 5);
   write4(lo / 10000u, digits + 9);
   write4(lo % 10000u, digits + 13);
-  const char* d = digits;
-  while (*d == '0') ++d;  // s > 0: at least one nonzero digit
-  const int n = static_cast<int>(digits + 17 - d);
+  const char* d = digits + 17 - n;  // skip the leading zeros
   const int e = dec.exponent;
   const int lead = e + n - 1;  // decimal exponent of the leading digit
   auto put = [&p](const char* src, int count) {  // count <= 17; copies 24 bytes
@@ -218,7 +237,7 @@ void CsvWriter::row(const double* values) {
   for (std::size_t i = 0; i < n; ++i) slot[i] = values[i];
   head_.store(head + 1, std::memory_order_release);
   // Wake the writer once per batch; it also wakes by itself every few milliseconds.
-  if ((head + 1) % 64 == 0) data_cv_.notify_one();
+  // if ((head + 1) % 64 == 0) data_cv_.notify_one();
 }
 
 void CsvWriter::writerLoop() {
@@ -233,7 +252,7 @@ void CsvWriter::writerLoop() {
         continue;
       }
       std::unique_lock<std::mutex> lock(mutex_);
-      data_cv_.wait_for(lock, std::chrono::milliseconds(5), [&] {
+      data_cv_.wait_for(lock, std::chrono::milliseconds(2), [&] {
         return done_.load(std::memory_order_acquire) || head_.load(std::memory_order_acquire) != tail;
       });
       continue;
@@ -278,6 +297,7 @@ void CsvWriter::finish() {
   const bool closed = std::fclose(file_) == 0;
   file_ = nullptr;
   if (!flushed || !closed) throw OutputError(sysError("write failed", partial_path_));
+  std::remove(final_path_.c_str());
   if (std::rename(partial_path_.c_str(), final_path_.c_str()) != 0) {
     throw OutputError(sysError("cannot rename to " + final_path_, partial_path_));
   }

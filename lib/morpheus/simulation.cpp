@@ -31,6 +31,7 @@ Simulation::Simulation(const Scenario& s)
     : scenario_(s),
       model_(s.vehicle, s.ideal_actuators, s.gravity_W),
       integrator_(model_, s.integrator),
+      rate_(s.control_rate),
       dt_(1.0 / s.control_rate),
       x_(initialState(s)),
       cmd_(s.mode == Scenario::ControlMode::kOpenLoop ? s.schedule.at(0.0) : ActuatorCommand{}) {
@@ -80,8 +81,8 @@ bool Simulation::prepareTick() {
 }
 
 bool Simulation::integrateTick() {
-  const double t0 = static_cast<double>(k_) * dt_;
-  const double t1 = static_cast<double>(k_ + 1) * dt_;
+  const double t0 = timeOfTick(k_);
+  const double t1 = timeOfTick(k_ + 1);
   if (!integrator_.advance(t0, t1, cmd_, x_)) {
     failure_check_ = "integrator";
     failure_ = integrator_.error();

@@ -31,7 +31,10 @@ class Simulation {
   bool integrateTick();
 
   long tick() const { return k_; }
-  double time() const { return static_cast<double>(k_) * dt_; }  // never accumulated
+  // k / rate, correctly rounded (never accumulated; k * dt would round twice: 2030 * 0.001 is
+  // 2.0300000000000002, 2030 / 1000 is 2.03).
+  double time() const { return timeOfTick(k_); }
+  double timeOfTick(long k) const { return static_cast<double>(k) / rate_; }
   double dt() const { return dt_; }
   const Model& model() const { return model_; }
   const StateVector& state() const { return x_; }
@@ -54,6 +57,7 @@ class Simulation {
   const Scenario& scenario_;
   Model model_;
   Integrator integrator_;
+  double rate_;  // Hz, control rate
   double dt_;
   long k_ = 0;
   StateVector x_;

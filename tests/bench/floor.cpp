@@ -1,6 +1,7 @@
 // morpheus_floor: the cost floor of a closed-loop flight, side by side with the simulator.
 //
-// For each scenario given (closed loop, geometric controller), runs in one process:
+// For each scenario given (closed loop, geometric controller), runs in one process, interleaved
+// (one run of each configuration per repetition, so that a host's drifting speed hits all alike):
 //   floor      a bare loop: trajectory -> geometric controller -> pseudo-inverse allocation
 //              (t = N w) -> per-arm IK (alpha = atan2(t_x, t_z), beta = -asin(t_y / |t|),
 //              Omega = sqrt(|t| / (2 c_t))) -> one hand-written RK4 step per tick on the same
@@ -11,11 +12,13 @@
 //              gimbal-lock handling and saturation, failure checks, metrics, CSV at the
 //              scenario's log rate, summary.json).
 //   default    runScenario with the scenario's own integrator settings (CVODE Adams by default).
-// and prints each one's real-time factor (median of --repeat runs) and rk4 / floor.
+// and, for rk4 and default, the same run without its CSV (output.csv = false) and with
+// output.writer_thread = true. It prints each configuration's real-time factor (median of
+// --repeat runs), rk4 / floor, and the CSV's cost: the median over repetitions of
+// t_with_csv / t_without - 1, inline and with the writer thread.
 //
 //   build/tests/bench/morpheus_floor scenarios/hover.yaml scenarios/flip.yaml scenarios/pose_steps.yaml
-//   build/tests/bench/morpheus_floor --repeat 5 scenarios/flip.yaml
-//   build/tests/bench/morpheus_floor --no-csv ...   (the rk4 run without its CSV, as the floor)
+//   build/tests/bench/morpheus_floor --repeat 9 --duration 60 scenarios/pose_steps.yaml
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -96,32 +99,44 @@ double simulatorRun(const Scenario& s, const fs::path& out) {
 
 }  // namespace
 
+struct Config {
+  const char* name;
+  bool csv, writer_thread;
+};
+
 int main(int argc, char** argv) {
   int repeat = 3;
-  bool no_csv = false;
+  double duration = 0.0;
   std::vector<std::string> files;
+  const char* usage = "usage: morpheus_floor [--repeat N] [--duration S] SCENARIO.yaml...\n";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--repeat" && i + 1 < argc) {
       repeat = std::max(1, std::atoi(argv[++i]));
-    } else if (a == "--no-csv") {
-      no_csv = true;
+    } else if (a == "--duration" && i + 1 < argc) {
+      duration = std::atof(argv[++i]);
+      if (!(duration > 0.0)) {
+        std::fprintf(stderr, "--duration: expected a positive number of seconds\n");
+        return 2;
+      }
     } else if (a == "-h" || a == "--help") {
-      std::printf("usage: morpheus_floor [--repeat N] [--no-csv] SCENARIO.yaml...\n");
+      std::printf("%s", usage);
       return 0;
     } else {
       files.push_back(a);
     }
   }
   if (files.empty()) {
-    std::fprintf(stderr, "usage: morpheus_floor [--repeat N] [--no-csv] SCENARIO.yaml...\n");
+    std::fprintf(stderr, "%s", usage);
     return 2;
   }
   char tmpl[] = "/tmp/morpheus_floor_XXXXXX";
   if (!mkdtemp(tmpl)) return 2;
   const fs::path out = tmpl;
-  std::printf("%-12s %12s %12s %10s %14s   (real-time factors, median of %d)\n", "scenario", "floor", "rk4", "rk4/floor",
-              "default", repeat);
+  std::printf("real-time factors, median of %d interleaved runs; CSV cost = median of t_csv / t_no_csv - 1\n", repeat);
+  std::printf("%-12s %8s %8s %9s %10s %10s %10s %9s %10s %10s %10s\n", "scenario", "floor", "rk4", "rk4/floor",
+              "rk4 noCSV", "CSV inl", "CSV thr", "default", "def noCSV", "CSV inl", "CSV thr");
+  const Config configs[3] = {{"csv", true, false}, {"no csv", false, false}, {"thread", true, true}};
   for (const std::string& f : files) {
     Scenario s;
     try {
@@ -134,20 +149,34 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "%s: not a closed-loop scenario\n", f.c_str());
       return 2;
     }
+    if (duration > 0.0) s.duration = duration;
     Scenario rk4 = s;
     rk4.integrator.method = IntegratorMethod::kRk4;
     rk4.integrator.substeps = 1;
-    if (no_csv) rk4.output.csv = false;
-    std::vector<double> fl, r4, def;
+    std::vector<double> fl;
+    std::vector<double> rtf[2][3];   // [rk4, default][config]
+    std::vector<double> cost[2][2];  // [rk4, default][inline, thread]
     Eigen::Vector3d p;
     for (int k = 0; k < repeat; ++k) {
       fl.push_back(floorRun(s, p));
-      r4.push_back(simulatorRun(rk4, out));
-      def.push_back(simulatorRun(s, out));
+      for (int m = 0; m < 2; ++m) {
+        double r[3];
+        for (int c = 0; c < 3; ++c) {
+          Scenario run = m == 0 ? rk4 : s;
+          run.output.csv = configs[c].csv;
+          run.output.writer_thread = configs[c].writer_thread;
+          r[c] = simulatorRun(run, out);
+          rtf[m][c].push_back(r[c]);
+        }
+        cost[m][0].push_back(r[1] / r[0] - 1.0);  // t_csv / t_no_csv = rtf_no_csv / rtf_csv
+        cost[m][1].push_back(r[1] / r[2] - 1.0);
+      }
     }
-    const double f_m = median(fl), r_m = median(r4);
-    std::printf("%-12s %11.0fx %11.0fx %9.0f%% %13.0fx   (floor final p_W = [%.3f, %.3f, %.3f] m)\n", s.name.c_str(), f_m,
-                r_m, 100.0 * r_m / f_m, median(def), p.x(), p.y(), p.z());
+    const double f_m = median(fl), r_m = median(rtf[0][0]);
+    std::printf("%-12s %7.0fx %7.0fx %8.0f%% %9.0fx %9.1f%% %9.1f%% %8.0fx %9.0fx %9.1f%% %9.1f%%\n", s.name.c_str(), f_m,
+                r_m, 100.0 * r_m / f_m, median(rtf[0][1]), 100.0 * median(cost[0][0]), 100.0 * median(cost[0][1]),
+                median(rtf[1][0]), median(rtf[1][1]), 100.0 * median(cost[1][0]), 100.0 * median(cost[1][1]));
+    std::printf("%-12s (floor final p_W = [%.3f, %.3f, %.3f] m, %.0f s flights)\n", "", p.x(), p.y(), p.z(), s.duration);
   }
   std::error_code ec;
   fs::remove_all(out, ec);
