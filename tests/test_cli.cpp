@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include "morpheus/simulation.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -269,6 +271,36 @@ TEST(CliRun, SetIntegratorMethodRk4) {
   EXPECT_TRUE(std::regex_search(json, std::regex(R"("method"\s*:\s*"rk4")"))) << json;
   EXPECT_TRUE(std::regex_search(json, std::regex(R"("status"\s*:\s*"ok")"))) << json;
   EXPECT_FALSE(hasPartialFile(out));
+}
+
+// output.writer_thread: inline, on a writer thread and auto write the same bytes; summary.json
+// records what auto resolved to (a thread when the process may use two or more CPUs; the test
+// pins a run to one CPU with taskset when the machine has it, which must resolve to inline).
+TEST(CliRun, WriterThreadModesWriteTheSameCsv) {
+  TempDir tmp;
+  const fs::path scenario = kScenarioDir / "flip.yaml";
+  auto run = [&](const std::string& mode, const std::string& prefix = "") {
+    const fs::path out = tmp.path() / ("wt_" + mode + (prefix.empty() ? "" : "_pinned"));
+    std::string cmd = prefix + shellQuote(kExe) + " " + shellQuote(scenario.string()) + " --quiet --out " +
+                      shellQuote(out.string()) + " --set duration=2 --set output.writer_thread=" + mode + " >/dev/null 2>&1";
+    const int rc = std::system(cmd.c_str());
+    // 1: the flip's expectations are not met in 2 s, which is not what this test is about
+    EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) <= 1) << cmd;
+    return std::make_pair(readFile(out / "trajectory.csv"), readFile(out / "summary.json"));
+  };
+  const auto inline_run = run("false"), thread_run = run("true"), auto_run = run("auto");
+  ASSERT_GT(inline_run.first.size(), 1000u);
+  EXPECT_EQ(thread_run.first, inline_run.first);
+  EXPECT_EQ(auto_run.first, inline_run.first);
+  EXPECT_TRUE(contains(inline_run.second, "\"csv_writer_thread\": false")) << inline_run.second;
+  EXPECT_TRUE(contains(thread_run.second, "\"csv_writer_thread\": true")) << thread_run.second;
+  const bool many_cpus = morpheus::useWriterThread(morpheus::OutputConfig{});
+  EXPECT_TRUE(contains(auto_run.second, many_cpus ? "\"csv_writer_thread\": true" : "\"csv_writer_thread\": false"));
+  if (std::system("command -v taskset >/dev/null 2>&1") == 0) {
+    const auto pinned = run("auto", "taskset -c 0 ");
+    EXPECT_EQ(pinned.first, inline_run.first);
+    EXPECT_TRUE(contains(pinned.second, "\"csv_writer_thread\": false")) << pinned.second;
+  }
 }
 
 TEST(CliRun, FailedExpectationExitsOne) {

@@ -6,12 +6,15 @@
   tools/perf_goals.py --bin /tmp/other/build/app/morpheus-sim
 
 logging   For each integrator (cvode_adams, rk4 with 1 step per tick): wall time of a 60 s
-          pose_steps flight with the CSV at 100 Hz formatted inline, with output.writer_thread,
-          and without a CSV (output.csv=false), best of --repeat, and the differences in percent.
+          pose_steps flight with the CSV at 100 Hz formatted inline (output.writer_thread=false),
+          on the writer thread (true) and without a CSV (output.csv=false), best of --repeat with
+          the three interleaved, and the differences in percent.
 memory    Peak resident memory (ru_maxrss of the child) of a 60 s and a 3600 s hover: streaming
           output keeps it independent of the duration.
 scaling   Throughput of N simultaneous 300 s runs (N = number of CPUs, one process each) against
-          one run alone: N * t_alone / t_together (N is ideal), t the run loop's wall time.
+          one run alone: N * t_alone / t_together (N is ideal), t the run loop's wall time; with
+          the default configuration (a writer thread when there are 2+ CPUs: a run alone then
+          uses part of a second core, which caps this ratio below N) and with the CSV inline.
 
 Wall times are those morpheus-sim reports in summary.json (the run loop, not the start-up), and
 memory from os.wait4. Stdlib only. Exit status 1 if a run fails.
@@ -56,14 +59,19 @@ def run(binary, scenario, sets):
 
 def logging_cost(binary, repeat):
     scenario = REPO / "scenarios" / "pose_steps.yaml"
-    print("logging: pose_steps.yaml, 60 s, CSV at 100 Hz vs no CSV (wall time of the run loop, best of %d)" % repeat)
+    print("logging: pose_steps.yaml, 60 s, CSV at 100 Hz vs no CSV (wall time of the run loop, best of %d, "
+          "configurations interleaved)" % repeat)
+    configs = (("inline", ["output.writer_thread=false"]), ("thread", ["output.writer_thread=true"]),
+               ("none", ["output.csv=false"]))
     for label, sets in (("cvode_adams", []), ("rk4 1/tick", ["integrator.method=rk4", "integrator.substeps=1"])):
         base = ["duration=60"] + sets
-        with_csv = min(run(binary, scenario, base)[0]["wall_time"] for _ in range(repeat))
-        threaded = min(run(binary, scenario, base + ["output.writer_thread=true"])[0]["wall_time"] for _ in range(repeat))
-        without = min(run(binary, scenario, base + ["output.csv=false"])[0]["wall_time"] for _ in range(repeat))
-        print(f"  {label:12s} with CSV {with_csv:.3f} s (+{100.0 * (with_csv / without - 1):.1f} %), "
-              f"with output.writer_thread {threaded:.3f} s (+{100.0 * (threaded / without - 1):.1f} %), "
+        best = {name: float("inf") for name, _ in configs}
+        for _ in range(repeat):
+            for name, extra in configs:
+                best[name] = min(best[name], run(binary, scenario, base + extra)[0]["wall_time"])
+        without = best["none"]
+        print(f"  {label:12s} CSV inline {best['inline']:.3f} s (+{100.0 * (best['inline'] / without - 1):.1f} %), "
+              f"on the writer thread {best['thread']:.3f} s (+{100.0 * (best['thread'] / without - 1):.1f} %), "
               f"without {without:.3f} s")
 
 
@@ -78,18 +86,20 @@ def memory(binary):
 def scaling(binary, repeat):
     scenario = REPO / "scenarios" / "pose_steps.yaml"
     n = os.cpu_count() or 1
-    sets = ["duration=300"]
-    alone = min(run(binary, scenario, sets)[0]["wall_time"] for _ in range(repeat))
-    best = 0.0
-    for _ in range(repeat):
-        dirs = [tempfile.TemporaryDirectory() for _ in range(n)]
-        procs = [start(binary, scenario, sets, d.name) for d in dirs]
-        together = max(finish(p, d.name)[0]["wall_time"] for p, d in zip(procs, dirs))
-        for d in dirs:
-            d.cleanup()
-        best = max(best, n * alone / together)
-    print(f"scaling: {n} runs of pose_steps.yaml (300 s) at once: throughput x{best:.2f} of one run alone "
-          f"(ideal x{n}; run-loop wall times; one alone {alone:.3f} s, best of {repeat})")
+    for label, extra in (("default (writer_thread auto)", []), ("CSV inline", ["output.writer_thread=false"])):
+        sets = ["duration=300"] + extra
+        alone = min(run(binary, scenario, sets)[0]["wall_time"] for _ in range(repeat))
+        best_together = float("inf")
+        for _ in range(repeat):
+            dirs = [tempfile.TemporaryDirectory() for _ in range(n)]
+            procs = [start(binary, scenario, sets, d.name) for d in dirs]
+            together = max(finish(p, d.name)[0]["wall_time"] for p, d in zip(procs, dirs))
+            for d in dirs:
+                d.cleanup()
+            best_together = min(best_together, together)
+        print(f"scaling, {label}: {n} runs of pose_steps.yaml (300 s) at once: throughput x{n * alone / best_together:.2f} "
+              f"of one run alone (ideal x{n}; run-loop wall times, best of {repeat}: one alone {alone:.3f} s, "
+              f"{n} together {best_together:.3f} s)")
 
 
 def main():

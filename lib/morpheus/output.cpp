@@ -27,6 +27,9 @@ CsvWriter::CsvWriter(std::string final_path, std::vector<std::string> columns, b
       partial_path_(final_path_ + ".partial"),
       columns_(std::move(columns)),
       background_(background) {
+  if (columns_.size() > kSlots / 2) {
+    throw std::invalid_argument("CsvWriter: at most " + std::to_string(kSlots / 2) + " columns");
+  }
   file_ = std::fopen(partial_path_.c_str(), "wb");
   if (!file_) throw OutputError(sysError("cannot create file", partial_path_));
   // The writer buffers rows itself; an unbuffered FILE writes each block with one write() and
@@ -184,26 +187,43 @@ void CsvWriter::formatRow(const double* values) {
   buffer_.resize(old + n * kMaxFieldBytes + kFormatRoom);
   char* const start = &buffer_[old];
   char* p = start;
+  // This row's values so far, by bit pattern (open addressing; a slot is empty unless stamped
+  // with this row's number): a value that another column of the row already has (a co-axial
+  // pair's equal speeds, arms alike by symmetry) reuses that column's text.
+  if (++row_stamp_ == 0) {  // wrapped: no slot may look current
+    for (RowSlot& slot : slots_) slot.stamp = 0;
+    row_stamp_ = 1;
+  }
   for (std::size_t i = 0; i < n; ++i) {
-    // A column whose value is bitwise the one of the previous row (a held setpoint, a flag,
-    // a servo at its stop), or of the previous column (a co-axial pair's equal speeds), reuses
-    // that text.
     std::uint64_t bits;
     std::memcpy(&bits, &values[i], sizeof bits);
     FieldCache& c = cache_[i];
     if (c.length > 0 && bits == c.bits) {
-      std::memcpy(p, c.text, sizeof c.text);
-      p += c.length;
-    } else if (i > 0 && bits == cache_[i - 1].bits) {
-      c = cache_[i - 1];
+      // Bitwise the value of the previous row (a held setpoint, a flag, a servo at its stop).
+      // Not entered in the row's table: a column equal to it mostly repeats its value too.
       std::memcpy(p, c.text, sizeof c.text);
       p += c.length;
     } else {
-      char* const field = p;
-      p = formatShortest(values[i], p);
-      c.bits = bits;
-      c.length = static_cast<std::uint8_t>(p - field);
-      std::memcpy(c.text, field, sizeof c.text);
+      std::size_t h = static_cast<std::size_t>((bits * 0x9E3779B97F4A7C15ull) >> (64 - kSlotBits));
+      int same_column = -1;
+      for (; slots_[h].stamp == row_stamp_; h = (h + 1) & (kSlots - 1)) {
+        if (slots_[h].bits == bits) {
+          same_column = slots_[h].column;
+          break;
+        }
+      }
+      if (same_column >= 0) {
+        c = cache_[static_cast<std::size_t>(same_column)];
+        std::memcpy(p, c.text, sizeof c.text);
+        p += c.length;
+      } else {
+        char* const field = p;
+        p = formatShortest(values[i], p);
+        c.bits = bits;
+        c.length = static_cast<std::uint8_t>(p - field);
+        std::memcpy(c.text, field, sizeof c.text);
+        slots_[h] = RowSlot{bits, row_stamp_, static_cast<int>(i)};
+      }
     }
     *p++ = i + 1 == n ? '\n' : ',';
   }
@@ -237,7 +257,7 @@ void CsvWriter::row(const double* values) {
   for (std::size_t i = 0; i < n; ++i) slot[i] = values[i];
   head_.store(head + 1, std::memory_order_release);
   // Wake the writer once per batch; it also wakes by itself every few milliseconds.
-  // if ((head + 1) % 64 == 0) data_cv_.notify_one();
+  if ((head + 1) % 64 == 0) data_cv_.notify_one();
 }
 
 void CsvWriter::writerLoop() {
@@ -252,7 +272,7 @@ void CsvWriter::writerLoop() {
         continue;
       }
       std::unique_lock<std::mutex> lock(mutex_);
-      data_cv_.wait_for(lock, std::chrono::milliseconds(2), [&] {
+      data_cv_.wait_for(lock, std::chrono::milliseconds(5), [&] {
         return done_.load(std::memory_order_acquire) || head_.load(std::memory_order_acquire) != tail;
       });
       continue;

@@ -2,6 +2,7 @@
 // written to "NAME.partial" in the same directory and renamed to NAME when it is complete.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -61,6 +62,17 @@ class CsvWriter {
     char text[24] = {};
   };
   std::vector<FieldCache> cache_;
+  // The current row's values by bit pattern (formatRow): 2^kSlotBits slots, at least twice the
+  // most columns a row can have (the constructor checks), so a probe always ends.
+  static constexpr int kSlotBits = 8;
+  static constexpr std::size_t kSlots = std::size_t{1} << kSlotBits;
+  struct RowSlot {
+    std::uint64_t bits = 0;
+    std::uint32_t stamp = 0;  // the row it belongs to; 0: never used
+    int column = 0;
+  };
+  std::array<RowSlot, kSlots> slots_{};
+  std::uint32_t row_stamp_ = 0;
   long rows_ = 0;
   // Background mode: a single-producer single-consumer ring of rows.
   bool background_ = false;

@@ -436,7 +436,19 @@ void readOutput(MapReader& top, Scenario& s) {
   if (YAML::Node d = r.get("dir")) s.output.dir = readString(d, r.childPath("dir"), src);
   r.positive("log_rate", s.output.log_rate);
   r.boolean("csv", s.output.csv);
-  r.boolean("writer_thread", s.output.writer_thread);
+  if (YAML::Node w = r.get("writer_thread")) {
+    const std::string path = r.childPath("writer_thread");
+    if (w.IsScalar() && w.Tag() != "!" && w.Scalar() == "auto") {
+      s.output.writer_thread = OutputConfig::WriterThread::kAuto;
+    } else if (w.IsScalar() && w.Tag() != "!" &&
+               (w.Scalar() == "true" || w.Scalar() == "True" || w.Scalar() == "TRUE" || w.Scalar() == "false" ||
+                w.Scalar() == "False" || w.Scalar() == "FALSE")) {
+      s.output.writer_thread = readBool(w, path, src) ? OutputConfig::WriterThread::kOn : OutputConfig::WriterThread::kOff;
+    } else {
+      readChoice(w, path, src, {"auto", "true", "false"});  // fails, naming the choices
+      failAt(w, path, src, "expected auto, true or false");   // a tagged scalar ("!" or !!str)
+    }
+  }
   r.finish();
 }
 

@@ -43,9 +43,10 @@ struct OutputConfig {
   std::string dir;          // "" = out/<name>
   double log_rate = 100.0;  // rows per second
   bool csv = true;
-  // Format CSV rows on a writer thread (CsvWriter's background mode): a single run is faster
-  // when a core is idle; several runs at once on every core are not (see README).
-  bool writer_thread = false;
+  // Format CSV rows on a writer thread (CsvWriter's background mode) or on the simulation's
+  // thread. kAuto: the thread when the process may run on two or more CPUs (see README).
+  enum class WriterThread { kAuto, kOn, kOff };
+  WriterThread writer_thread = WriterThread::kAuto;
 };
 
 // Divergence bounds: a run whose state leaves them stops with exit code 3.

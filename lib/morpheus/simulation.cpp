@@ -8,6 +8,9 @@
 #include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <thread>
+
+#include <sched.h>
 
 #include "morpheus/output.hpp"
 
@@ -131,6 +134,21 @@ std::vector<std::string> csvColumns(const Scenario& s) {
   return c;
 }
 
+bool useWriterThread(const OutputConfig& output) {
+  switch (output.writer_thread) {
+    case OutputConfig::WriterThread::kOn:
+      return true;
+    case OutputConfig::WriterThread::kOff:
+      return false;
+    case OutputConfig::WriterThread::kAuto:
+      break;
+  }
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) return CPU_COUNT(&set) >= 2;
+  return std::thread::hardware_concurrency() >= 2;
+}
+
 namespace {
 
 constexpr int kMaxColumns = 96;
@@ -217,8 +235,8 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   const long every = s.ticksPerLog();
 
   std::unique_ptr<CsvWriter> csv;
-  if (s.output.csv) csv = std::make_unique<CsvWriter>(opt.out_dir + "/trajectory.csv", csvColumns(s),
-                                                   s.output.writer_thread);
+  const bool writer_thread = s.output.csv && useWriterThread(s.output);
+  if (s.output.csv) csv = std::make_unique<CsvWriter>(opt.out_dir + "/trajectory.csv", csvColumns(s), writer_thread);
   std::array<double, kMaxColumns> row{};
 
   Metrics metrics;
@@ -311,6 +329,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   j["control_rate"] = s.control_rate;
   j["log_rate"] = s.output.log_rate;
   j["csv_rows"] = csv ? csv->rows() : 0;
+  j["csv_writer_thread"] = writer_thread;  // output.writer_thread as resolved for this run
   j["wall_time"] = result.wall_time;
   j["real_time_factor"] = result.real_time_factor;
   const IntegratorStats& st = result.stats;

@@ -97,4 +97,8 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options);
 // The CSV columns written for a scenario (header order).
 std::vector<std::string> csvColumns(const Scenario& scenario);
 
+// Whether a run formats its CSV on a writer thread: output.writer_thread, with auto resolved to
+// "the process may run on two or more CPUs" (its affinity mask).
+bool useWriterThread(const OutputConfig& output);
+
 }  // namespace morpheus

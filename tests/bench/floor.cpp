@@ -12,8 +12,8 @@
 //              gimbal-lock handling and saturation, failure checks, metrics, CSV at the
 //              scenario's log rate, summary.json).
 //   default    runScenario with the scenario's own integrator settings (CVODE Adams by default).
-// and, for rk4 and default, the same run without its CSV (output.csv = false) and with
-// output.writer_thread = true. It prints each configuration's real-time factor (median of
+// and, for rk4 and default, the run with its CSV formatted inline (output.writer_thread =
+// false), without its CSV (output.csv = false) and with output.writer_thread = true. It prints each configuration's real-time factor (median of
 // --repeat runs), rk4 / floor, and the CSV's cost: the median over repetitions of
 // t_with_csv / t_without - 1, inline and with the writer thread.
 //
@@ -86,10 +86,17 @@ double floorRun(const Scenario& s, Eigen::Vector3d& p_final) {
   return s.duration / wall;
 }
 
+// One run in a fresh output directory (as a user's run into a new directory: replacing the files
+// of a previous run costs the file system extra work), removed afterwards.
 double simulatorRun(const Scenario& s, const fs::path& out) {
+  static long run_id = 0;
+  const fs::path dir = out / std::to_string(++run_id);
+  fs::create_directory(dir);
   RunOptions opt;
-  opt.out_dir = out.string();
+  opt.out_dir = dir.string();
   const RunResult r = runScenario(s, opt);
+  std::error_code ec;
+  fs::remove_all(dir, ec);
   if (r.exit_code == 3) {
     std::fprintf(stderr, "%s: simulation failed: %s\n", s.name.c_str(), r.message.c_str());
     std::exit(1);
@@ -164,7 +171,8 @@ int main(int argc, char** argv) {
         for (int c = 0; c < 3; ++c) {
           Scenario run = m == 0 ? rk4 : s;
           run.output.csv = configs[c].csv;
-          run.output.writer_thread = configs[c].writer_thread;
+          run.output.writer_thread =
+              configs[c].writer_thread ? OutputConfig::WriterThread::kOn : OutputConfig::WriterThread::kOff;
           r[c] = simulatorRun(run, out);
           rtf[m][c].push_back(r[c]);
         }
