@@ -118,20 +118,36 @@ struct ArmSums {
   Eigen::Vector3d h_B = Eigen::Vector3d::Zero();    // N m s
 };
 
-// u_i = [sin a cos b, -sin b, cos a cos b] from the sines and cosines of the gimbal angles.
+// u_i = [sin a cos b, -sin b, cos a cos b] from the sines and cosines of the gimbal angles. Sums
+// in local scalars, as in bodyWrench().
 inline ArmSums armSums(const Model& m, const GimbalTrig& g, const double* omega) {
   const double ct = m.params.rotor.thrust_coefficient;
   const double cq = m.params.rotor.drag_coefficient;
   const double Ir = m.params.rotor.inertia;
-  ArmSums s;
+  double f[3] = {0, 0, 0}, tau[3] = {0, 0, 0}, h[3] = {0, 0, 0};
   for (int i = 0; i < kNumArms; ++i) {
-    const Eigen::Vector3d u(g.sa[i] * g.cb[i], -g.sb[i], g.ca[i] * g.cb[i]);
+    const double ux = g.sa[i] * g.cb[i], uy = -g.sb[i], uz = g.ca[i] * g.cb[i];
     const double Wu = omega[2 * i], Wl = omega[2 * i + 1];  // s = +1 upper, -1 lower
-    const Eigen::Vector3d t_B = (ct * (Wu * Wu + Wl * Wl)) * u;
-    s.f_B += t_B;
-    s.tau_B += m.p_BA[i].cross(t_B) - (cq * (Wu * Wu - Wl * Wl)) * u;
-    s.h_B += (Ir * (Wu - Wl)) * u;
+    const double thrust = ct * (Wu * Wu + Wl * Wl);
+    const double drag = cq * (Wu * Wu - Wl * Wl);
+    const double h_axial = Ir * (Wu - Wl);
+    const double tx = thrust * ux, ty = thrust * uy, tz = thrust * uz;
+    const Eigen::Vector3d& r = m.p_BA[i];
+    f[0] += tx;
+    f[1] += ty;
+    f[2] += tz;
+    // p_BAi x t_i - drag u_i
+    tau[0] += (r.y() * tz - r.z() * ty) - drag * ux;
+    tau[1] += (r.z() * tx - r.x() * tz) - drag * uy;
+    tau[2] += (r.x() * ty - r.y() * tx) - drag * uz;
+    h[0] += h_axial * ux;
+    h[1] += h_axial * uy;
+    h[2] += h_axial * uz;
   }
+  ArmSums s;
+  s.f_B = Eigen::Vector3d(f[0], f[1], f[2]);
+  s.tau_B = Eigen::Vector3d(tau[0], tau[1], tau[2]);
+  s.h_B = Eigen::Vector3d(h[0], h[1], h[2]);
   return s;
 }
 
