@@ -274,32 +274,39 @@ TEST(CliRun, SetIntegratorMethodRk4) {
 }
 
 // output.writer_thread: inline, on a writer thread and auto write the same bytes; summary.json
-// records what auto resolved to (a thread when the process may use two or more CPUs; the test
-// pins a run to one CPU with taskset when the machine has it, which must resolve to inline).
+// records what auto resolved to: inline below kAutoWriterThreadRows rows, else a thread when the
+// process may use two or more CPUs (pinned to one CPU with taskset, where the machine has it, it
+// must resolve to inline).
 TEST(CliRun, WriterThreadModesWriteTheSameCsv) {
   TempDir tmp;
   const fs::path scenario = kScenarioDir / "flip.yaml";
-  auto run = [&](const std::string& mode, const std::string& prefix = "") {
-    const fs::path out = tmp.path() / ("wt_" + mode + (prefix.empty() ? "" : "_pinned"));
+  // 2 s at 1 kHz: 2001 rows, just above the automatic threshold.
+  static_assert(morpheus::kAutoWriterThreadRows <= 2001, "the test's run must reach the automatic threshold");
+  auto run = [&](const std::string& mode, const std::string& log_rate, const std::string& prefix = "") {
+    const fs::path out = tmp.path() / ("wt_" + mode + "_" + log_rate + (prefix.empty() ? "" : "_pinned"));
     std::string cmd = prefix + shellQuote(kExe) + " " + shellQuote(scenario.string()) + " --quiet --out " +
-                      shellQuote(out.string()) + " --set duration=2 --set output.writer_thread=" + mode + " >/dev/null 2>&1";
+                      shellQuote(out.string()) + " --set duration=2 --set output.log_rate=" + log_rate +
+                      " --set output.writer_thread=" + mode + " >/dev/null 2>&1";
     const int rc = std::system(cmd.c_str());
     // 1: the flip's expectations are not met in 2 s, which is not what this test is about
     EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) <= 1) << cmd;
     return std::make_pair(readFile(out / "trajectory.csv"), readFile(out / "summary.json"));
   };
-  const auto inline_run = run("false"), thread_run = run("true"), auto_run = run("auto");
-  ASSERT_GT(inline_run.first.size(), 1000u);
+  const std::string yes = "\"csv_writer_thread\": true", no = "\"csv_writer_thread\": false";
+  const auto inline_run = run("false", "1000"), thread_run = run("true", "1000"), auto_run = run("auto", "1000");
+  ASSERT_EQ(lines(inline_run.first).size(), 2002u);  // the header and 2001 rows
   EXPECT_EQ(thread_run.first, inline_run.first);
   EXPECT_EQ(auto_run.first, inline_run.first);
-  EXPECT_TRUE(contains(inline_run.second, "\"csv_writer_thread\": false")) << inline_run.second;
-  EXPECT_TRUE(contains(thread_run.second, "\"csv_writer_thread\": true")) << thread_run.second;
-  const bool many_cpus = morpheus::useWriterThread(morpheus::OutputConfig{});
-  EXPECT_TRUE(contains(auto_run.second, many_cpus ? "\"csv_writer_thread\": true" : "\"csv_writer_thread\": false"));
+  EXPECT_TRUE(contains(inline_run.second, no)) << inline_run.second;
+  EXPECT_TRUE(contains(thread_run.second, yes)) << thread_run.second;
+  const bool many_cpus = morpheus::useWriterThread(morpheus::OutputConfig{}, morpheus::kAutoWriterThreadRows);
+  EXPECT_TRUE(contains(auto_run.second, many_cpus ? yes : no)) << auto_run.second;
+  const auto short_run = run("auto", "100");  // 201 rows: inline whatever the machine
+  EXPECT_TRUE(contains(short_run.second, no)) << short_run.second;
   if (std::system("command -v taskset >/dev/null 2>&1") == 0) {
-    const auto pinned = run("auto", "taskset -c 0 ");
+    const auto pinned = run("auto", "1000", "taskset -c 0 ");
     EXPECT_EQ(pinned.first, inline_run.first);
-    EXPECT_TRUE(contains(pinned.second, "\"csv_writer_thread\": false")) << pinned.second;
+    EXPECT_TRUE(contains(pinned.second, no)) << pinned.second;
   }
 }
 

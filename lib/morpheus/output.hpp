@@ -32,7 +32,7 @@ class OutputError : public std::runtime_error {
 // Nothing allocates after construction, in either thread.
 class CsvWriter {
  public:
-  static constexpr std::size_t kRingRows = 1024;
+  static constexpr std::size_t kRingRows = 256;
   CsvWriter(std::string final_path, std::vector<std::string> columns, bool background = false);
   ~CsvWriter();  // an unfinished writer leaves NAME.partial behind (never NAME)
   CsvWriter(const CsvWriter&) = delete;

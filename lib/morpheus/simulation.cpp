@@ -134,7 +134,7 @@ std::vector<std::string> csvColumns(const Scenario& s) {
   return c;
 }
 
-bool useWriterThread(const OutputConfig& output) {
+bool useWriterThread(const OutputConfig& output, long rows) {
   switch (output.writer_thread) {
     case OutputConfig::WriterThread::kOn:
       return true;
@@ -143,6 +143,7 @@ bool useWriterThread(const OutputConfig& output) {
     case OutputConfig::WriterThread::kAuto:
       break;
   }
+  if (rows < kAutoWriterThreadRows) return false;
   cpu_set_t set;
   CPU_ZERO(&set);
   if (sched_getaffinity(0, sizeof set, &set) == 0) return CPU_COUNT(&set) >= 2;
@@ -235,7 +236,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   const long every = s.ticksPerLog();
 
   std::unique_ptr<CsvWriter> csv;
-  const bool writer_thread = s.output.csv && useWriterThread(s.output);
+  const bool writer_thread = s.output.csv && useWriterThread(s.output, n_ticks / every + 1);
   if (s.output.csv) csv = std::make_unique<CsvWriter>(opt.out_dir + "/trajectory.csv", csvColumns(s), writer_thread);
   std::array<double, kMaxColumns> row{};
 

@@ -97,8 +97,11 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options);
 // The CSV columns written for a scenario (header order).
 std::vector<std::string> csvColumns(const Scenario& scenario);
 
-// Whether a run formats its CSV on a writer thread: output.writer_thread, with auto resolved to
-// "the process may run on two or more CPUs" (its affinity mask).
-bool useWriterThread(const OutputConfig& output);
+// Whether a run that logs `rows` CSV rows formats them on a writer thread: output.writer_thread,
+// with auto resolved to "at least kAutoWriterThreadRows rows, and the process may run on two or
+// more CPUs (its affinity mask)". Below that the thread's fixed cost (start, its ring's first
+// pages, the join: about 1 ms on the development machine) is as large as what it saves.
+constexpr long kAutoWriterThreadRows = 2000;
+bool useWriterThread(const OutputConfig& output, long rows);
 
 }  // namespace morpheus
