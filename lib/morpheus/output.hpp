@@ -26,8 +26,10 @@ class OutputError : public std::runtime_error {
 // of the number of rows.
 //
 // In the background mode (output.writer_thread) row() only copies the values into a fixed ring of
-// kRingRows rows; a writer thread formats and writes them, so that formatting (about 3 us per
-// 60-column row) is off the simulation thread. row() waits only if the ring is full. A write
+// kRingRows rows; a writer thread, woken every 64 rows, formats and writes them, so that
+// formatting (about 2 us per 60-column row) is off the simulation thread. The ring is small
+// because its pages are touched at construction and a fresh page costs ~12 us on a VM; 256 rows
+// are four wake-ups' worth. row() waits only if the ring is full. A write
 // failure seen by the writer thread is thrown as OutputError by the next row() or by finish().
 // Nothing allocates after construction, in either thread.
 class CsvWriter {
