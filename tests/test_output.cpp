@@ -157,6 +157,47 @@ TEST(CsvWriter, RepeatedValuesReadBackExactly) {
 
 // The writer thread is slower than a producer that does nothing else: row() must wait for
 // space instead of overwriting rows that are not written yet (checked by the content).
+// Columns equal to other columns of the same row (the row's table), drawn from a small pool of
+// values that differ in the last bit, in the sign of zero and of NaN, so that most columns of a
+// row repeat some other column and the table's probes collide: every cell reads back as the
+// value written, bitwise (NaN as NaN). 90 columns: near the most a row may have.
+TEST(CsvWriter, EqualValuesAcrossColumnsReadBackExactly) {
+  TempDir tmp;
+  const fs::path p = tmp.path / "same_row.csv";
+  const int cols = 90, rows = 300;
+  const double x = 606.5269985746719;
+  const double pool[] = {x, std::nextafter(x, 0.0), std::nextafter(x, 1e3), -x, 0.0, -0.0, std::nan(""),
+                         -std::nan(""), 1e-300, 1e300, 0.1, 0.30000000000000004};
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> pick(0, static_cast<int>(sizeof pool / sizeof pool[0]) - 1);
+  std::vector<double> data(static_cast<std::size_t>(rows) * cols);
+  for (double& v : data) v = pool[pick(rng)];
+  {
+    CsvWriter w(p.string(), columnNames(cols));
+    for (int r = 0; r < rows; ++r) w.row(&data[static_cast<std::size_t>(r) * cols]);
+    w.finish();
+  }
+  std::istringstream in(readAll(p));
+  std::string line;
+  std::getline(in, line);
+  std::size_t k = 0;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) {
+      ASSERT_LT(k, data.size());
+      const double v = std::strtod(cell.c_str(), nullptr);
+      if (std::isnan(data[k])) {
+        EXPECT_TRUE(std::isnan(v)) << cell;
+      } else {
+        ASSERT_EQ(std::memcmp(&v, &data[k], sizeof v), 0) << "row " << k / cols << " col " << k % cols << ": " << cell;
+      }
+      ++k;
+    }
+  }
+  EXPECT_EQ(k, data.size());
+}
+
 TEST(CsvWriter, FullRingWaitsAndKeepsEveryRow) {
   TempDir tmp;
   const int cols = 3, rows = 200000;
