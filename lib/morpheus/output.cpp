@@ -10,6 +10,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include <unistd.h>
+
 namespace morpheus {
 
 namespace {
@@ -317,7 +319,9 @@ void CsvWriter::finish() {
   const bool closed = std::fclose(file_) == 0;
   file_ = nullptr;
   if (!flushed || !closed) throw OutputError(sysError("write failed", partial_path_));
-  std::remove(final_path_.c_str());
+  // A previous run's file goes first: renaming over it makes ext4 write the new file out at once
+  // (its replace-by-rename safeguard, ~1.5 ms per run here). unlink, not remove: never a directory.
+  ::unlink(final_path_.c_str());
   if (std::rename(partial_path_.c_str(), final_path_.c_str()) != 0) {
     throw OutputError(sysError("cannot rename to " + final_path_, partial_path_));
   }
