@@ -67,6 +67,29 @@ std::vector<double> randomRows(int rows, int cols, unsigned seed) {
   return v;
 }
 
+// Every cell of the CSV at p (after its header) reads back as data's value, bitwise (NaN as NaN).
+void expectReadsBackBitwise(const fs::path& p, const std::vector<double>& data, int cols) {
+  std::istringstream in(readAll(p));
+  std::string line;
+  std::getline(in, line);
+  std::size_t k = 0;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) {
+      ASSERT_LT(k, data.size());
+      const double v = std::strtod(cell.c_str(), nullptr);
+      if (std::isnan(data[k])) {
+        EXPECT_TRUE(std::isnan(v)) << cell;
+      } else {
+        ASSERT_EQ(std::memcmp(&v, &data[k], sizeof v), 0) << "row " << k / cols << " col " << k % cols << ": " << cell;
+      }
+      ++k;
+    }
+  }
+  EXPECT_EQ(k, data.size());
+}
+
 }  // namespace
 
 TEST(CsvWriter, BackgroundWriterMatchesSynchronousWriterAndRoundTrips) {
@@ -134,25 +157,7 @@ TEST(CsvWriter, RepeatedValuesReadBackExactly) {
     for (int r = 0; r < rows; ++r) w.row(&data[static_cast<std::size_t>(r) * cols]);
     w.finish();
   }
-  std::istringstream in(readAll(p));
-  std::string line;
-  std::getline(in, line);
-  std::size_t k = 0;
-  while (std::getline(in, line)) {
-    std::istringstream ls(line);
-    std::string cell;
-    while (std::getline(ls, cell, ',')) {
-      ASSERT_LT(k, data.size());
-      const double v = std::strtod(cell.c_str(), nullptr);
-      if (std::isnan(data[k])) {
-        EXPECT_TRUE(std::isnan(v)) << cell;
-      } else {
-        EXPECT_EQ(std::memcmp(&v, &data[k], sizeof v), 0) << "row " << k / cols << " col " << k % cols << ": " << cell;
-      }
-      ++k;
-    }
-  }
-  EXPECT_EQ(k, data.size());
+  expectReadsBackBitwise(p, data, cols);
 }
 
 // The writer thread is slower than a producer that does nothing else: row() must wait for
@@ -177,25 +182,7 @@ TEST(CsvWriter, EqualValuesAcrossColumnsReadBackExactly) {
     for (int r = 0; r < rows; ++r) w.row(&data[static_cast<std::size_t>(r) * cols]);
     w.finish();
   }
-  std::istringstream in(readAll(p));
-  std::string line;
-  std::getline(in, line);
-  std::size_t k = 0;
-  while (std::getline(in, line)) {
-    std::istringstream ls(line);
-    std::string cell;
-    while (std::getline(ls, cell, ',')) {
-      ASSERT_LT(k, data.size());
-      const double v = std::strtod(cell.c_str(), nullptr);
-      if (std::isnan(data[k])) {
-        EXPECT_TRUE(std::isnan(v)) << cell;
-      } else {
-        ASSERT_EQ(std::memcmp(&v, &data[k], sizeof v), 0) << "row " << k / cols << " col " << k % cols << ": " << cell;
-      }
-      ++k;
-    }
-  }
-  EXPECT_EQ(k, data.size());
+  expectReadsBackBitwise(p, data, cols);
 }
 
 TEST(CsvWriter, FullRingWaitsAndKeepsEveryRow) {
