@@ -10,7 +10,8 @@ For every scenario, runs morpheus-sim with
 all with --quiet and --out in a temporary directory, reads summary.json (real_time_factor,
 integrator.rhs_evals_per_tick) and trajectory.csv (px, py, pz at every logged row), and prints a
 table: scenario, method, real-time factor, RHS evaluations per tick, and the largest position
-error |p - p_ref| (m) against the reference over the logged rows.
+error |p - p_ref| (m) against the reference over the logged rows. With --repeat N every method
+runs N times, interleaved (one run of each per round), and the table shows the median [min-max].
 
   tools/rtf.py                                  # hover, flip, pose_steps
   tools/rtf.py scenarios/flip.yaml --duration 3 --repeat 5
@@ -95,27 +96,45 @@ def max_position_error(rows, ref):
     return worst
 
 
-def measure(binary, scenario, sets, repeat, work_dir, tag):
-    """Run `repeat` times; return dict(rtf median/min/max, rhs per tick, positions, status)."""
-    rtfs = []
-    summary = code = None
-    out = None
+def measure_all(binary, scenario, configs, repeat, work_dir, tag):
+    """Run every (label, sets) of configs `repeat` times, interleaved (one run of each per round,
+    so that a host whose speed drifts hits all alike). Returns {label: dict(rtf median/min/max,
+    rhs per tick, positions, status)} or {label: RunFailed} for a configuration that failed."""
+    rtfs = {label: [] for label, _ in configs}
+    last = {}
+    failed = {}
     for k in range(repeat):
-        out = Path(work_dir) / f"{tag}-{k}"
-        out.mkdir(parents=True, exist_ok=True)
-        summary, code = run_once(binary, scenario, sets, out)
-        rtfs.append(float(summary["real_time_factor"]))
-    csv_path = out / "trajectory.csv"
-    if not csv_path.is_file():
-        raise RunFailed(f"{csv_path} missing (output.csv false?)")
-    return {
-        "rtf": statistics.median(rtfs),
-        "rtf_min": min(rtfs),
-        "rtf_max": max(rtfs),
-        "rhs": float(summary["integrator"]["rhs_evals_per_tick"]),
-        "positions": read_positions(csv_path),
-        "status": "ok" if code == 0 else "expect failed",
-    }
+        for ci, (label, sets) in enumerate(configs):
+            if label in failed:
+                continue
+            out = Path(work_dir) / f"{tag}-{ci}-{k}"
+            out.mkdir(parents=True, exist_ok=True)
+            try:
+                summary, code = run_once(binary, scenario, sets, out)
+            except RunFailed as e:
+                failed[label] = e
+                continue
+            rtfs[label].append(float(summary["real_time_factor"]))
+            last[label] = (summary, code, out)
+    result = {}
+    for label, _ in configs:
+        if label in failed:
+            result[label] = failed[label]
+            continue
+        summary, code, out = last[label]
+        csv_path = out / "trajectory.csv"
+        if not csv_path.is_file():
+            result[label] = RunFailed(f"{csv_path} missing (output.csv false?)")
+            continue
+        result[label] = {
+            "rtf": statistics.median(rtfs[label]),
+            "rtf_min": min(rtfs[label]),
+            "rtf_max": max(rtfs[label]),
+            "rhs": float(summary["integrator"]["rhs_evals_per_tick"]),
+            "positions": read_positions(csv_path),
+            "status": "ok" if code == 0 else "expect failed",
+        }
+    return result
 
 
 def main(argv=None):
@@ -123,7 +142,8 @@ def main(argv=None):
     ap.add_argument("scenarios", nargs="*", type=Path, help="scenario files (default: hover, flip, pose_steps)")
     ap.add_argument("--bin", type=Path, default=DEFAULT_BIN, help=f"morpheus-sim binary (default {DEFAULT_BIN})")
     ap.add_argument("--duration", type=float, help="override the duration, s (--set duration=...)")
-    ap.add_argument("--repeat", type=int, default=1, help="runs per method; the table shows the median RTF")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="runs per method, interleaved across methods; the table shows the median RTF [min-max]")
     ap.add_argument("--set", dest="sets", action="append", default=[], metavar="PATH=VALUE",
                     help="extra --set override passed to every run (repeatable)")
     args = ap.parse_args(argv)
@@ -141,15 +161,17 @@ def main(argv=None):
     with tempfile.TemporaryDirectory(prefix="morpheus-rtf-") as work:
         for si, scenario in enumerate(scenarios):
             name = scenario.stem
-            try:
-                ref = measure(args.bin, scenario, common + REFERENCE[1], args.repeat, work, f"{si}-ref")
-            except RunFailed as e:
-                failures.append(f"{scenario} [{REFERENCE[0]}]: {e}")
-                rows.append((name, REFERENCE[0], "-", "-", "-", "FAILED"))
+            configs = [(REFERENCE[0], common + REFERENCE[1])] + [(m, common + sets) for m, sets in METHODS]
+            results = measure_all(args.bin, scenario, configs, args.repeat, work, str(si))
+            ref = results[REFERENCE[0]]
+            if isinstance(ref, RunFailed):
+                failures.append(f"{scenario} [{REFERENCE[0]}]: {ref}")
                 ref = None
-            for mi, (method, sets) in enumerate(METHODS):
+            for method, _ in METHODS:
+                r = results[method]
                 try:
-                    r = measure(args.bin, scenario, common + sets, args.repeat, work, f"{si}-{mi}")
+                    if isinstance(r, RunFailed):
+                        raise r
                     err = f"{max_position_error(r['positions'], ref['positions']):.3e}" if ref else "-"
                     rows.append((name, method, fmt_rtf(r, args.repeat), f"{r['rhs']:.2f}", err, r["status"]))
                 except RunFailed as e:
@@ -158,6 +180,8 @@ def main(argv=None):
             if ref:
                 rows.append((name, REFERENCE[0], fmt_rtf(ref, args.repeat), f"{ref['rhs']:.2f}", "0 (ref)",
                              ref["status"]))
+            else:
+                rows.append((name, REFERENCE[0], "-", "-", "-", "FAILED"))
 
     header = ("scenario", "method", "real-time factor" + (f" (median of {args.repeat})" if args.repeat > 1 else ""),
               "RHS evals/tick", "max |p - p_ref| (m)", "status")
