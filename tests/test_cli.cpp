@@ -601,15 +601,19 @@ TEST(CliOutput, UncreatableOutputDirectory) {
 }
 
 TEST(CliOutput, DiskFullLeavesNoCompleteLookingFile) {
-  TempDir tmp;
-  const fs::path out = tmp.path() / "full";
-  fs::create_directories(out);
-  fs::create_symlink("/dev/full", out / "trajectory.csv.partial");
-  const CliResult r = runSim({kClosedHover.string(), "--out", out.string(), "--quiet"}, tmp);
-  EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_TRUE(contains(r.output, "No space left on device")) << r.output;
-  EXPECT_FALSE(fs::exists(out / "trajectory.csv"));
-  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  for (const char* writer_thread : {"false", "true"}) {  // the error seen by either thread
+    TempDir tmp;
+    const fs::path out = tmp.path() / "full";
+    fs::create_directories(out);
+    fs::create_symlink("/dev/full", out / "trajectory.csv.partial");
+    const CliResult r = runSim({kClosedHover.string(), "--out", out.string(), "--quiet", "--set",
+                                std::string("output.writer_thread=") + writer_thread},
+                               tmp);
+    EXPECT_EQ(r.code, 2) << writer_thread << ": " << r.output;
+    EXPECT_TRUE(contains(r.output, "No space left on device")) << r.output;
+    EXPECT_FALSE(fs::exists(out / "trajectory.csv"));
+    EXPECT_FALSE(fs::exists(out / "summary.json"));
+  }
 }
 
 // An allocation that cannot be met: the flip passes gimbal lock, where the hybrid's alpha step
