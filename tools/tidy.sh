@@ -4,6 +4,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 [ -f build/compile_commands.json ] || cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
-files=$(ls lib/morpheus/*.cpp app/*.cpp)
-# GCC-only flags in the compile database are unknown to clang-tidy: drop them quietly.
-clang-tidy -p build --quiet --extra-arg=-Wno-unknown-warning-option $files
+# One clang-tidy per file, as many at once as there are CPUs (xargs exits non-zero if any
+# finds something). GCC-only flags in the compile database are unknown to clang-tidy: dropped
+# quietly.
+ls lib/morpheus/*.cpp app/*.cpp |
+  xargs -P "$(nproc)" -n 1 clang-tidy -p build --quiet --extra-arg=-Wno-unknown-warning-option
