@@ -234,45 +234,59 @@ TEST(AllocationIK, NearestSolutionWithinServoRanges) {
 }
 
 // 5b. The direction the IK reports (taken from t and the sines and cosines it already has) is
-// thrustDirection of the angles it returns, in every branch: free, held near lock (hold in
-// (0, 1]), clamped to narrow ranges, and zero thrust. Equal to rounding: t / |t| against the
-// sines and cosines of atan2 results, a few roundings each (<= 1e-15 with margin; a wrong sign or
-// a missed clamp is an O(1) error, a stale alpha O(step)).
+// thrustDirection of the angles it returns, in every branch: the free solution (a* + 2k pi, b*)
+// and the flipped ones (a* + pi + 2k pi, +-pi - b*), held near lock (hold in (0, 1]) including
+// the 2 pi shift of beta into its range, clamped to narrow ranges, and zero thrust. Equal to
+// rounding: t / |t| against the sines and cosines of the returned angles, whose own rounding
+// grows with their size (ulp(a* + 2k pi)), hence 1e-15 (1 + |alpha| + |beta|); a wrong sign or a
+// missed clamp is an O(1) error, a stale alpha O(step).
 TEST(AllocationIK, ReportedDirectionEqualsThrustDirectionOfAngles) {
-  for (const bool narrow : {false, true}) {
+  enum Ranges { kDefault, kNarrow, kWide };
+  for (const Ranges ranges : {kDefault, kNarrow, kWide}) {
     VehicleParams p;
-    if (narrow) {  // many targets out of range: the clamps decide
+    if (ranges == kNarrow) {  // many targets out of range: the clamps decide
       p.servo.alpha_min = -0.5;
       p.servo.alpha_max = 0.7;
       p.servo.beta_min = -0.4;
       p.servo.beta_max = 0.3;
+    } else if (ranges == kWide) {  // beta in [-pi/2, 3 pi/2]: flipped solutions, shifted betas
+      p.servo.alpha_min = -M_PI / 2;
+      p.servo.alpha_max = M_PI / 2;
+      p.servo.beta_min = -M_PI / 2;
+      p.servo.beta_max = 3 * M_PI / 2;
     }
     const Model model(p);
     const Allocator alloc(model, AllocatorConfig{});
-    std::mt19937 rng(narrow ? 11 : 12);
+    std::mt19937 rng(11 + static_cast<int>(ranges));
     std::uniform_real_distribution<double> u(-1.0, 1.0), mag(0.5, 19.0), hold(0.0, 1.0);
-    int clamped = 0, held = 0;
+    int clamped = 0, held = 0, flipped = 0, shifted = 0;
     for (int n = 0; n < 20000; ++n) {
       Eigen::Vector3d t(u(rng), u(rng), u(rng));
       if (n % 10 == 0) t = Eigen::Vector3d(0.01 * u(rng), u(rng), 0.01 * u(rng));  // near lock
       t = mag(rng) * t.normalized();
       if (n == 7) t.setZero();
       const double h = n % 3 == 0 ? 0.0 : hold(rng);
-      const double a0 = 1.5 * u(rng), b0 = 1.5 * u(rng);
+      const double a0 = 1.5 * u(rng), b0 = (ranges == kWide ? 2.0 : 1.5) * u(rng) + (ranges == kWide ? 0.5 : 0.0);
       double alpha = 0, beta = 0, omega = 0;
       Eigen::Vector3d u_B;
       alloc.inverseKinematics(t, a0, b0, h, alpha, beta, omega, &u_B);
       const Eigen::Vector3d expect = thrustDirection(alpha, beta);
-      ASSERT_LT((u_B - expect).norm(), 1e-15) << "t = " << t.transpose() << " hold " << h << " a0 " << a0
-                                               << " b0 " << b0;
+      ASSERT_LT((u_B - expect).norm(), 1e-15 * (1.0 + std::abs(alpha) + std::abs(beta)))
+          << "t = " << t.transpose() << " hold " << h << " a0 " << a0 << " b0 " << b0;
       clamped += alpha == p.servo.alpha_min || alpha == p.servo.alpha_max || beta == p.servo.beta_min ||
                  beta == p.servo.beta_max;
       held += h > 0.0;
-    }
-    if (narrow) {
-      EXPECT_GT(clamped, 5000);  // the clamped branch was exercised
+      flipped += h == 0.0 && std::abs(beta) > M_PI / 2 + 1e-9;
+      shifted += h > 0.0 && beta > M_PI;  // atan2 gives (-pi, pi]: beyond, it was shifted by 2 pi
     }
     EXPECT_GT(held, 10000);
+    if (ranges == kNarrow) {
+      EXPECT_GT(clamped, 5000);  // the clamped branch was exercised
+    }
+    if (ranges == kWide) {  // the flipped candidates and the hold branch's shift were exercised
+      EXPECT_GT(flipped, 1500);
+      EXPECT_GT(shifted, 1500);
+    }
   }
 }
 

@@ -6,6 +6,7 @@
 //   # expect: <fragment the error message must contain>
 //   # at: <path relative to tests/malformed>:LINE:COL [| <alternative>:LINE:COL ...]
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -303,8 +304,17 @@ TEST(CliRun, WriterThreadModesWriteTheSameCsv) {
   EXPECT_TRUE(contains(auto_run.second, many_cpus ? yes : no)) << auto_run.second;
   const auto short_run = run("auto", "100");  // 201 rows: inline whatever the machine
   EXPECT_TRUE(contains(short_run.second, no)) << short_run.second;
-  if (std::system("command -v taskset >/dev/null 2>&1") == 0) {
-    const auto pinned = run("auto", "1000", "taskset -c 0 ");
+  // Pinned to one CPU of this process's own mask (CPU 0 need not be in it).
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  int first_cpu = -1;
+  if (sched_getaffinity(0, sizeof set, &set) == 0) {
+    for (int c = 0; c < CPU_SETSIZE && first_cpu < 0; ++c) {
+      if (CPU_ISSET(c, &set)) first_cpu = c;
+    }
+  }
+  if (first_cpu >= 0 && std::system("command -v taskset >/dev/null 2>&1") == 0) {
+    const auto pinned = run("auto", "1000", "taskset -c " + std::to_string(first_cpu) + " ");
     EXPECT_EQ(pinned.first, inline_run.first);
     EXPECT_TRUE(contains(pinned.second, no)) << pinned.second;
   }

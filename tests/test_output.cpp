@@ -81,6 +81,7 @@ void expectReadsBackBitwise(const fs::path& p, const std::vector<double>& data, 
       const double v = std::strtod(cell.c_str(), nullptr);
       if (std::isnan(data[k])) {
         EXPECT_TRUE(std::isnan(v)) << cell;
+        EXPECT_EQ(std::signbit(v), std::signbit(data[k])) << "row " << k / cols << " col " << k % cols << ": " << cell;
       } else {
         ASSERT_EQ(std::memcmp(&v, &data[k], sizeof v), 0) << "row " << k / cols << " col " << k % cols << ": " << cell;
       }
@@ -160,23 +161,25 @@ TEST(CsvWriter, RepeatedValuesReadBackExactly) {
   expectReadsBackBitwise(p, data, cols);
 }
 
-// The writer thread is slower than a producer that does nothing else: row() must wait for
-// space instead of overwriting rows that are not written yet (checked by the content).
-// Columns equal to other columns of the same row (the row's table), drawn from a small pool of
-// values that differ in the last bit, in the sign of zero and of NaN, so that most columns of a
-// row repeat some other column and the table's probes collide: every cell reads back as the
-// value written, bitwise (NaN as NaN). 90 columns: near the most a row may have.
+// Columns equal to other columns of the same row (the row's table): each cell drawn from a pool
+// of 12 special values (last-bit neighbours, both zeros, both NaNs, extremes) and 48 random ones,
+// so that a row holds ~45 distinct values, most of them several times, in the table's 256 slots:
+// about four probes per row pass a slot holding another value. Every cell reads back as the
+// value written, bitwise (a NaN as a NaN of the same sign). 90 columns: near the most a row may
+// have.
 TEST(CsvWriter, EqualValuesAcrossColumnsReadBackExactly) {
   TempDir tmp;
   const fs::path p = tmp.path / "same_row.csv";
   const int cols = 90, rows = 300;
   const double x = 606.5269985746719;
-  const double pool[] = {x, std::nextafter(x, 0.0), std::nextafter(x, 1e3), -x, 0.0, -0.0, std::nan(""),
-                         -std::nan(""), 1e-300, 1e300, 0.1, 0.30000000000000004};
+  std::vector<double> pool = {x,   std::nextafter(x, 0.0), std::nextafter(x, 1e3), -x, 0.0, -0.0, std::nan(""),
+                              -std::nan(""), 1e-300, 1e300, 0.1, 0.30000000000000004};
+  const std::vector<double> random = randomRows(1, 48, 9);
+  pool.insert(pool.end(), random.begin(), random.end());
   std::mt19937 rng(3);
-  std::uniform_int_distribution<int> pick(0, static_cast<int>(sizeof pool / sizeof pool[0]) - 1);
+  std::uniform_int_distribution<int> pick(0, static_cast<int>(pool.size()) - 1);
   std::vector<double> data(static_cast<std::size_t>(rows) * cols);
-  for (double& v : data) v = pool[pick(rng)];
+  for (double& v : data) v = pool[static_cast<std::size_t>(pick(rng))];
   {
     CsvWriter w(p.string(), columnNames(cols));
     for (int r = 0; r < rows; ++r) w.row(&data[static_cast<std::size_t>(r) * cols]);
@@ -185,6 +188,8 @@ TEST(CsvWriter, EqualValuesAcrossColumnsReadBackExactly) {
   expectReadsBackBitwise(p, data, cols);
 }
 
+// The writer thread is slower than a producer that does nothing else: row() must wait for
+// space instead of overwriting rows that are not written yet (checked by the content).
 TEST(CsvWriter, FullRingWaitsAndKeepsEveryRow) {
   TempDir tmp;
   const int cols = 3, rows = 200000;

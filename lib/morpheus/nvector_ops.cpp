@@ -13,9 +13,17 @@ inline sunindextype len(N_Vector v) { return NV_LENGTH_S(v); }
 inline sunrealtype* dat(N_Vector v) { return NV_DATA_S(v); }
 
 // Every kernel reads entry i of its inputs before it writes entry i of its output, so an output
-// may be any of the inputs (SUNDIALS allows z == x or z == y). Vectors are either the same or
-// disjoint, never partly overlapping: hence "ivdep" (no dependence between iterations), which
-// lets the compiler vectorise without its run-time overlap test, which fails for z == x.
+// may be any of the inputs (SUNDIALS allows z == x or z == y). Vectors come from N_VNew_Serial or
+// N_VClone, so two of them are the same or disjoint, never partly overlapping: no loop carries a
+// dependence between iterations (MORPHEUS_IVDEP), which spares the compiler's run-time overlap
+// test before the vector loop (linearSum on 13 entries: 90 -> 83 instructions per call).
+#if defined(__clang__)
+#define MORPHEUS_IVDEP _Pragma("clang loop vectorize(assume_safety)")
+#elif defined(__GNUC__)
+#define MORPHEUS_IVDEP _Pragma("GCC ivdep")
+#else
+#define MORPHEUS_IVDEP
+#endif
 
 void linearSum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z) {
   const sunindextype n = len(x);
@@ -24,13 +32,13 @@ void linearSum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z)
   // CVODE's predictor and its undo (cvPredict, cvRestore) are sums and differences with
   // a = 1, b = +-1: the same values as the general line (1 * x is exact), one multiply less.
   if (a == 1.0 && b == 1.0) {
-    #pragma GCC ivdep  // see the note on aliasing above
+    MORPHEUS_IVDEP  // see the note on aliasing above
     for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] + yd[i];
   } else if (a == 1.0 && b == -1.0) {
-    #pragma GCC ivdep  // see the note on aliasing above
+    MORPHEUS_IVDEP  // see the note on aliasing above
     for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] - yd[i];
   } else {
-    #pragma GCC ivdep  // see the note on aliasing above
+    MORPHEUS_IVDEP  // see the note on aliasing above
     for (sunindextype i = 0; i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
   }
 }
@@ -38,7 +46,7 @@ void linearSum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z)
 void constant(sunrealtype c, N_Vector z) {
   const sunindextype n = len(z);
   sunrealtype* zd = dat(z);
-  #pragma GCC ivdep  // see the note on aliasing above
+  MORPHEUS_IVDEP  // see the note on aliasing above
   for (sunindextype i = 0; i < n; ++i) zd[i] = c;
 }
 
@@ -46,7 +54,7 @@ void prod(N_Vector x, N_Vector y, N_Vector z) {
   const sunindextype n = len(x);
   const sunrealtype *xd = dat(x), *yd = dat(y);
   sunrealtype* zd = dat(z);
-  #pragma GCC ivdep  // see the note on aliasing above
+  MORPHEUS_IVDEP  // see the note on aliasing above
   for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] * yd[i];
 }
 
@@ -54,7 +62,7 @@ void div(N_Vector x, N_Vector y, N_Vector z) {
   const sunindextype n = len(x);
   const sunrealtype *xd = dat(x), *yd = dat(y);
   sunrealtype* zd = dat(z);
-  #pragma GCC ivdep  // see the note on aliasing above
+  MORPHEUS_IVDEP  // see the note on aliasing above
   for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] / yd[i];
 }
 
@@ -62,7 +70,7 @@ void scale(sunrealtype c, N_Vector x, N_Vector z) {
   const sunindextype n = len(x);
   const sunrealtype* xd = dat(x);
   sunrealtype* zd = dat(z);
-  #pragma GCC ivdep  // see the note on aliasing above
+  MORPHEUS_IVDEP  // see the note on aliasing above
   for (sunindextype i = 0; i < n; ++i) zd[i] = c * xd[i];
 }
 
@@ -70,7 +78,7 @@ void absolute(N_Vector x, N_Vector z) {
   const sunindextype n = len(x);
   const sunrealtype* xd = dat(x);
   sunrealtype* zd = dat(z);
-  #pragma GCC ivdep  // see the note on aliasing above
+  MORPHEUS_IVDEP  // see the note on aliasing above
   for (sunindextype i = 0; i < n; ++i) zd[i] = std::abs(xd[i]);
 }
 
@@ -78,7 +86,7 @@ void inv(N_Vector x, N_Vector z) {
   const sunindextype n = len(x);
   const sunrealtype* xd = dat(x);
   sunrealtype* zd = dat(z);
-  #pragma GCC ivdep  // see the note on aliasing above
+  MORPHEUS_IVDEP  // see the note on aliasing above
   for (sunindextype i = 0; i < n; ++i) zd[i] = 1.0 / xd[i];
 }
 
@@ -86,7 +94,7 @@ void addConst(N_Vector x, sunrealtype b, N_Vector z) {
   const sunindextype n = len(x);
   const sunrealtype* xd = dat(x);
   sunrealtype* zd = dat(z);
-  #pragma GCC ivdep  // see the note on aliasing above
+  MORPHEUS_IVDEP  // see the note on aliasing above
   for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] + b;
 }
 
@@ -170,12 +178,12 @@ int linearCombination(int nvec, sunrealtype* c, N_Vector* X, N_Vector z) {
   // later passes read z and X[k]. z == X[k] for k >= 2 is not allowed by SUNDIALS either
   // (its serial kernel also overwrites z first).
   const sunrealtype *x0 = dat(X[0]), *x1 = dat(X[1]);
-  #pragma GCC ivdep  // see the note on aliasing above
+  MORPHEUS_IVDEP  // see the note on aliasing above
   for (sunindextype i = 0; i < n; ++i) zd[i] = c[0] * x0[i] + c[1] * x1[i];
   for (int k = 2; k < nvec; ++k) {
     const sunrealtype* xk = dat(X[k]);
     const sunrealtype ck = c[k];
-    #pragma GCC ivdep  // see the note on aliasing above
+    MORPHEUS_IVDEP  // see the note on aliasing above
     for (sunindextype i = 0; i < n; ++i) zd[i] += ck * xk[i];
   }
   return 0;
@@ -189,7 +197,7 @@ int scaleAddMulti(int nvec, sunrealtype* a, N_Vector x, N_Vector* Y, N_Vector* Z
     const sunrealtype* yd = dat(Y[k]);
     sunrealtype* zd = dat(Z[k]);
     const sunrealtype ak = a[k];
-    #pragma GCC ivdep  // see the note on aliasing above
+    MORPHEUS_IVDEP  // see the note on aliasing above
     for (sunindextype i = 0; i < n; ++i) zd[i] = ak * xd[i] + yd[i];
   }
   return 0;

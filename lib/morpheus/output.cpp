@@ -320,7 +320,10 @@ void CsvWriter::finish() {
   file_ = nullptr;
   if (!flushed || !closed) throw OutputError(sysError("write failed", partial_path_));
   // A previous run's file goes first: renaming over it makes ext4 write the new file out at once
-  // (its replace-by-rename safeguard, ~1.5 ms per run here). unlink, not remove: never a directory.
+  // (auto_da_alloc, its safeguard for replace-by-rename against power loss; ~1.5 ms per run
+  // here). The price: for a moment there is no trajectory.csv, and after a power loss soon after
+  // the run the file system may keep a short file (a crash of this process still leaves only
+  // .partial). unlink, not remove: never a directory.
   ::unlink(final_path_.c_str());
   if (std::rename(partial_path_.c_str(), final_path_.c_str()) != 0) {
     throw OutputError(sysError("cannot rename to " + final_path_, partial_path_));

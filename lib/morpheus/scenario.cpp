@@ -438,7 +438,7 @@ void readOutput(MapReader& top, Scenario& s) {
   r.boolean("csv", s.output.csv);
   if (YAML::Node w = r.get("writer_thread")) {
     const std::string path = r.childPath("writer_thread");
-    if (w.IsScalar() && w.Tag() != "!" && w.Scalar() == "auto") {
+    if (w.IsScalar() && w.Scalar() == "auto") {  // quoted or not, as readChoice's strings
       s.output.writer_thread = OutputConfig::WriterThread::kAuto;
     } else if (w.IsScalar() && w.Tag() != "!" &&
                (w.Scalar() == "true" || w.Scalar() == "True" || w.Scalar() == "TRUE" || w.Scalar() == "false" ||
@@ -446,7 +446,8 @@ void readOutput(MapReader& top, Scenario& s) {
       s.output.writer_thread = readBool(w, path, src) ? OutputConfig::WriterThread::kOn : OutputConfig::WriterThread::kOff;
     } else {
       readChoice(w, path, src, {"auto", "true", "false"});  // fails, naming the choices
-      failAt(w, path, src, "expected auto, true or false");   // a tagged scalar ("!" or !!str)
+      // Only a quoted "true" or "false" gets here: a string, not a boolean.
+      failAt(w, path, src, "expected auto, true or false, got the string '" + w.Scalar() + "' (write it unquoted)");
     }
   }
   r.finish();

@@ -44,7 +44,8 @@ struct OutputConfig {
   double log_rate = 100.0;  // rows per second
   bool csv = true;
   // Format CSV rows on a writer thread (CsvWriter's background mode) or on the simulation's
-  // thread. kAuto: the thread when the process may run on two or more CPUs (see README).
+  // thread. kAuto: the thread when the run logs at least kAutoWriterThreadRows rows and the
+  // process may run on two or more CPUs (useWriterThread in simulation.hpp; README).
   enum class WriterThread { kAuto, kOn, kOff };
   WriterThread writer_thread = WriterThread::kAuto;
 };
