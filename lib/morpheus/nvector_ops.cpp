@@ -32,13 +32,13 @@ void linearSum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z)
   // CVODE's predictor and its undo (cvPredict, cvRestore) are sums and differences with
   // a = 1, b = +-1: the same values as the general line (1 * x is exact), one multiply less.
   if (a == 1.0 && b == 1.0) {
-    MORPHEUS_IVDEP  // see the note on aliasing above
+    MORPHEUS_IVDEP
     for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] + yd[i];
   } else if (a == 1.0 && b == -1.0) {
-    MORPHEUS_IVDEP  // see the note on aliasing above
+    MORPHEUS_IVDEP
     for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] - yd[i];
   } else {
-    MORPHEUS_IVDEP  // see the note on aliasing above
+    MORPHEUS_IVDEP
     for (sunindextype i = 0; i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
   }
 }
@@ -46,7 +46,7 @@ void linearSum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z)
 void constant(sunrealtype c, N_Vector z) {
   const sunindextype n = len(z);
   sunrealtype* zd = dat(z);
-  MORPHEUS_IVDEP  // see the note on aliasing above
+  MORPHEUS_IVDEP
   for (sunindextype i = 0; i < n; ++i) zd[i] = c;
 }
 
@@ -54,7 +54,7 @@ void prod(N_Vector x, N_Vector y, N_Vector z) {
   const sunindextype n = len(x);
   const sunrealtype *xd = dat(x), *yd = dat(y);
   sunrealtype* zd = dat(z);
-  MORPHEUS_IVDEP  // see the note on aliasing above
+  MORPHEUS_IVDEP
   for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] * yd[i];
 }
 
@@ -62,7 +62,7 @@ void div(N_Vector x, N_Vector y, N_Vector z) {
   const sunindextype n = len(x);
   const sunrealtype *xd = dat(x), *yd = dat(y);
   sunrealtype* zd = dat(z);
-  MORPHEUS_IVDEP  // see the note on aliasing above
+  MORPHEUS_IVDEP
   for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] / yd[i];
 }
 
@@ -70,7 +70,7 @@ void scale(sunrealtype c, N_Vector x, N_Vector z) {
   const sunindextype n = len(x);
   const sunrealtype* xd = dat(x);
   sunrealtype* zd = dat(z);
-  MORPHEUS_IVDEP  // see the note on aliasing above
+  MORPHEUS_IVDEP
   for (sunindextype i = 0; i < n; ++i) zd[i] = c * xd[i];
 }
 
@@ -78,7 +78,7 @@ void absolute(N_Vector x, N_Vector z) {
   const sunindextype n = len(x);
   const sunrealtype* xd = dat(x);
   sunrealtype* zd = dat(z);
-  MORPHEUS_IVDEP  // see the note on aliasing above
+  MORPHEUS_IVDEP
   for (sunindextype i = 0; i < n; ++i) zd[i] = std::abs(xd[i]);
 }
 
@@ -86,7 +86,7 @@ void inv(N_Vector x, N_Vector z) {
   const sunindextype n = len(x);
   const sunrealtype* xd = dat(x);
   sunrealtype* zd = dat(z);
-  MORPHEUS_IVDEP  // see the note on aliasing above
+  MORPHEUS_IVDEP
   for (sunindextype i = 0; i < n; ++i) zd[i] = 1.0 / xd[i];
 }
 
@@ -94,7 +94,7 @@ void addConst(N_Vector x, sunrealtype b, N_Vector z) {
   const sunindextype n = len(x);
   const sunrealtype* xd = dat(x);
   sunrealtype* zd = dat(z);
-  MORPHEUS_IVDEP  // see the note on aliasing above
+  MORPHEUS_IVDEP
   for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] + b;
 }
 
@@ -178,12 +178,12 @@ int linearCombination(int nvec, sunrealtype* c, N_Vector* X, N_Vector z) {
   // later passes read z and X[k]. z == X[k] for k >= 2 is not allowed by SUNDIALS either
   // (its serial kernel also overwrites z first).
   const sunrealtype *x0 = dat(X[0]), *x1 = dat(X[1]);
-  MORPHEUS_IVDEP  // see the note on aliasing above
+  MORPHEUS_IVDEP
   for (sunindextype i = 0; i < n; ++i) zd[i] = c[0] * x0[i] + c[1] * x1[i];
   for (int k = 2; k < nvec; ++k) {
     const sunrealtype* xk = dat(X[k]);
     const sunrealtype ck = c[k];
-    MORPHEUS_IVDEP  // see the note on aliasing above
+    MORPHEUS_IVDEP
     for (sunindextype i = 0; i < n; ++i) zd[i] += ck * xk[i];
   }
   return 0;
@@ -197,7 +197,7 @@ int scaleAddMulti(int nvec, sunrealtype* a, N_Vector x, N_Vector* Y, N_Vector* Z
     const sunrealtype* yd = dat(Y[k]);
     sunrealtype* zd = dat(Z[k]);
     const sunrealtype ak = a[k];
-    MORPHEUS_IVDEP  // see the note on aliasing above
+    MORPHEUS_IVDEP
     for (sunindextype i = 0; i < n; ++i) zd[i] = ak * xd[i] + yd[i];
   }
   return 0;

@@ -440,10 +440,8 @@ void readOutput(MapReader& top, Scenario& s) {
     const std::string path = r.childPath("writer_thread");
     if (w.IsScalar() && w.Scalar() == "auto") {  // quoted or not, as readChoice's strings
       s.output.writer_thread = OutputConfig::WriterThread::kAuto;
-    } else if (w.IsScalar() && w.Tag() != "!" &&
-               (w.Scalar() == "true" || w.Scalar() == "True" || w.Scalar() == "TRUE" || w.Scalar() == "false" ||
-                w.Scalar() == "False" || w.Scalar() == "FALSE")) {
-      s.output.writer_thread = readBool(w, path, src) ? OutputConfig::WriterThread::kOn : OutputConfig::WriterThread::kOff;
+    } else if (const std::optional<bool> b = boolWord(w)) {
+      s.output.writer_thread = *b ? OutputConfig::WriterThread::kOn : OutputConfig::WriterThread::kOff;
     } else {
       readChoice(w, path, src, {"auto", "true", "false"});  // fails, naming the choices
       // Only a quoted "true" or "false" gets here: a string, not a boolean.

@@ -126,11 +126,17 @@ long long readInteger(const YAML::Node& node, const std::string& path, const Yam
   }
 }
 
+std::optional<bool> boolWord(const YAML::Node& node) {
+  if (!node.IsScalar() || node.Tag() == "!") return std::nullopt;  // "!": quoted, a string
+  const std::string& s = node.Scalar();
+  if (s == "true" || s == "True" || s == "TRUE") return true;
+  if (s == "false" || s == "False" || s == "FALSE") return false;
+  return std::nullopt;
+}
+
 bool readBool(const YAML::Node& node, const std::string& path, const YamlSource& src) {
   scalarOrFail(node, path, src, "true or false");
-  const std::string& s = node.Scalar();
-  if (node.Tag() != "!" && (s == "true" || s == "True" || s == "TRUE")) return true;
-  if (node.Tag() != "!" && (s == "false" || s == "False" || s == "FALSE")) return false;
+  if (const std::optional<bool> b = boolWord(node)) return *b;
   failAt(node, path, src, "expected true or false, got " + describe(node));
 }
 

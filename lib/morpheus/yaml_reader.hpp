@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <map>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -46,6 +47,8 @@ double readPositive(const YAML::Node& node, const std::string& path, const YamlS
 double readNonNegative(const YAML::Node& node, const std::string& path, const YamlSource& src);
 long long readInteger(const YAML::Node& node, const std::string& path, const YamlSource& src);
 bool readBool(const YAML::Node& node, const std::string& path, const YamlSource& src);
+// The value of an unquoted YAML boolean word (true/True/TRUE, false/False/FALSE), else nullopt.
+std::optional<bool> boolWord(const YAML::Node& node);
 std::string readString(const YAML::Node& node, const std::string& path, const YamlSource& src);
 // A sequence of exactly n finite numbers.
 Eigen::VectorXd readVector(const YAML::Node& node, const std::string& path, const YamlSource& src,
