@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "test_util.hpp"
 
@@ -155,5 +156,89 @@ TEST(Actuators, IdealFollowCommandsInstantly) {
     EXPECT_EQ(tr.x[k][idx::kAlpha + 2], after ? 1.0 : 0.0);
     EXPECT_EQ(tr.x[k][idx::kBeta + 1], after ? -0.5 : 0.0);
     EXPECT_EQ(tr.x[k][idx::kOmega + 5], after ? 800.0 : 0.0);
+  }
+}
+
+namespace {
+
+// Second-order servo against its hard stops (issue 16, item 2): alpha in [-pi, 1], beta in
+// [-1, pi/2]. alpha is commanded from -1 to the stop at 1 at t = 0.01 s: rate-limited at 10 rad/s
+// it reaches the stop at about 0.21 s still moving at the rate limit, and the underdamped
+// response (zeta 0.3) would carry it beyond; beta does the mirror image to its lower stop. At
+// t_in = 0.215 s both commands move 0.01 rad back inside the range.
+constexpr double kStopTIn = 0.215, kStopBack = 0.01;
+
+Scenario hardStopScenario(IntegratorMethod method) {
+  Scenario s = servoStep(0, 0, 0, 0, 0, 0.4);
+  s.integrator.method = method;
+  ServoParams& sv = s.vehicle.servo;
+  sv.response = ServoResponse::kSecondOrder;
+  sv.natural_frequency = 60.0;
+  sv.damping = 0.3;
+  sv.alpha_max = 1.0;
+  sv.beta_min = -1.0;
+  s.schedule.points = {{0.0, uniformCommand(-1.0, 1.0, 0.0)},
+                       {0.01, uniformCommand(sv.alpha_max, sv.beta_min, 0.0)},
+                       {kStopTIn, uniformCommand(sv.alpha_max - kStopBack, sv.beta_min + kStopBack, 0.0)}};
+  return s;
+}
+
+// Second-order step response from rest at a0 to the command c, tau after the step (no limit
+// reached): a = c + (a0 - c) e^{-z wn tau} (cos wd tau + z / sqrt(1 - z^2) sin wd tau).
+double secondOrderFromRest(double a0, double c, double wn, double z, double tau) {
+  const double wd = wn * std::sqrt(1 - z * z);
+  return c + (a0 - c) * std::exp(-z * wn * tau) * (std::cos(wd * tau) + z / std::sqrt(1 - z * z) * std::sin(wd * tau));
+}
+
+}  // namespace
+
+// At the stop the servo is at rest (a' = 0 and its rate state 0: a plastic stop), so when the
+// command re-enters the range it leaves at once, along the second-order response from rest at the
+// stop; the angle never leaves the range and the rate never exceeds rate_max, for every method
+// (second-order servos always run the full state, whatever exact_actuators says).
+TEST(Servo, SecondOrderLeavesHardStopAtOnce) {
+  for (IntegratorMethod method :
+       {IntegratorMethod::kCvodeAdams, IntegratorMethod::kCvodeBdf, IntegratorMethod::kArkodeErk, IntegratorMethod::kRk4}) {
+    SCOPED_TRACE(methodName(method));
+    const Scenario s = hardStopScenario(method);
+    const ServoParams& sv = s.vehicle.servo;
+    const auto tr = simulate(s);
+    ASSERT_TRUE(tr.ok);
+    double max_over = -1.0, max_v = 0.0, max_err = 0.0;
+    long k_in = -1;
+    for (std::size_t k = 0; k < tr.t.size(); ++k) {
+      const StateVector& x = tr.x[k];
+      for (int i = 0; i < 4; ++i) {
+        max_over = std::max({max_over, x[idx::kAlpha + i] - sv.alpha_max, sv.beta_min - x[idx::kBeta + i]});
+        max_v = std::max({max_v, std::abs(x[idx::kAlphaRate + i]), std::abs(x[idx::kBetaRate + i])});
+      }
+      if (std::abs(tr.t[k] - kStopTIn) < 1e-9) k_in = static_cast<long>(k);
+      const double tau = tr.t[k] - kStopTIn;
+      if (tau >= 0.0 && tau <= 0.1) {
+        // From rest at the stop; the response stays within 0.01 rad of the command (below the
+        // stop: its next peak is 0.01 e^{-2 pi z / sqrt(1 - z^2)} past it) and its rate within
+        // 0.01 wn = 0.6 rad/s, so neither limit is reached again.
+        const double a_ref = secondOrderFromRest(sv.alpha_max, sv.alpha_max - kStopBack, 60.0, 0.3, tau);
+        const double b_ref = secondOrderFromRest(sv.beta_min, sv.beta_min + kStopBack, 60.0, 0.3, tau);
+        max_err = std::max({max_err, std::abs(x[idx::kAlpha] - a_ref), std::abs(x[idx::kBeta] - b_ref)});
+      }
+    }
+    ASSERT_GT(k_in, 0);
+    std::printf("%s: max |a - a_ref| = %.3g rad, max beyond range %.3g rad, max |v| = %.17g rad/s, %ld restarts\n",
+                methodName(method), max_err, max_over, max_v, tr.stats.restarts);
+    // It did reach the stop: at rest there when the command re-enters.
+    EXPECT_EQ(tr.x[k_in][idx::kAlpha], sv.alpha_max);
+    EXPECT_EQ(tr.x[k_in][idx::kBeta], sv.beta_min);
+    EXPECT_EQ(tr.x[k_in][idx::kAlphaRate], 0.0);
+    EXPECT_EQ(tr.x[k_in][idx::kBetaRate], 0.0);
+    // Off the stop one tick later, by what the response from rest has moved in that tick.
+    const double moved = sv.alpha_max - secondOrderFromRest(sv.alpha_max, sv.alpha_max - kStopBack, 60.0, 0.3, 1e-3);
+    EXPECT_LT(tr.x[k_in + 1][idx::kAlpha], sv.alpha_max - 0.9 * moved);
+    EXPECT_GT(tr.x[k_in + 1][idx::kBeta], sv.beta_min + 0.9 * moved);
+    // Global error of the integration at rtol = atol = 1e-10 (RK4, 0.1 ms steps: ~1e-15).
+    EXPECT_LT(max_err, 1e-8);
+    EXPECT_LE(max_over, 1e-12);
+    EXPECT_LE(max_v, sv.rate_max);
+    EXPECT_GT(max_v, sv.rate_max * 0.99);  // the rate limit was reached
   }
 }

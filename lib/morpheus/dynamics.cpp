@@ -44,15 +44,26 @@ inline void servoDerivative(const ServoParams& s, double a, double v, double c, 
   }
   const double wn = s.natural_frequency;
   double acc = wn * wn * (c - a) - 2.0 * s.damping * wn * v;
-  // Rate limit: the rate state does not grow beyond +-rate_max.
+  // Rate limit: the rate state saturates at +-rate_max.
   if ((v >= s.rate_max && acc > 0.0) || (v <= -s.rate_max && acc < 0.0)) acc = 0.0;
   a_dot = v;
-  // Hard stop at the ends of the range: the angle does not move further outward.
-  if ((a >= hi && v > 0.0) || (a <= lo && v < 0.0)) {
+  // Hard stop (dynamics.hpp): at the stop with v = 0 (after the impact event) and pushed outward,
+  // the servo rests: a' = 0, v' = 0. v outward at the stop only occurs between an impact and its
+  // event (or within an RK4 step); the outward motion and acceleration are gated there too.
+  if (a >= hi && v >= 0.0) {
     a_dot = 0.0;
-    if ((a >= hi && acc > 0.0) || (a <= lo && acc < 0.0)) acc = 0.0;
+    acc = std::min(acc, 0.0);
+  } else if (a <= lo && v <= 0.0) {
+    a_dot = 0.0;
+    acc = std::max(acc, 0.0);
   }
   v_dot = acc;
+}
+
+// Servo channel k's range (0..3 alpha, 4..7 beta).
+inline void servoRange(const ServoParams& s, int k, double& lo, double& hi) {
+  lo = k < 4 ? s.alpha_min : s.beta_min;
+  hi = k < 4 ? s.alpha_max : s.beta_max;
 }
 
 }  // namespace
@@ -73,6 +84,50 @@ void actuatorDerivatives(const Model& m, const ActuatorCommand& cmd, const doubl
   for (int j = 0; j < kNumRotors; ++j) {
     xdot[idx::kOmega + j] = (cmd.omega[j] - x[idx::kOmega + j]) * inv_tm;
   }
+}
+
+static_assert(idx::kBeta == idx::kAlpha + 4 && idx::kBetaRate == idx::kAlphaRate + 4,
+              "servo channel k: angle kAlpha + k, rate kAlphaRate + k");
+
+bool hasServoConstraints(const Model& m) {
+  return !m.ideal_actuators && m.params.servo.response == ServoResponse::kSecondOrder;
+}
+
+void servoConstraintEvents(const Model& m, const double* x, double* g) {
+  const ServoParams& s = m.params.servo;
+  for (int k = 0; k < kNumServos; ++k) {
+    double lo = 0.0, hi = 0.0;
+    servoRange(s, k, lo, hi);
+    const double a = x[idx::kAlpha + k], v = x[idx::kAlphaRate + k];
+    g[4 * k] = a - hi;
+    g[4 * k + 1] = lo - a;
+    g[4 * k + 2] = v - s.rate_max;
+    g[4 * k + 3] = -s.rate_max - v;
+  }
+}
+
+bool projectServoStates(const Model& m, double* x) {
+  if (!hasServoConstraints(m)) return false;
+  const ServoParams& s = m.params.servo;
+  bool changed = false;
+  for (int k = 0; k < kNumServos; ++k) {
+    double lo = 0.0, hi = 0.0;
+    servoRange(s, k, lo, hi);
+    double& a = x[idx::kAlpha + k];
+    double& v = x[idx::kAlphaRate + k];
+    double a1 = a, v1 = clampAbs(v, s.rate_max);
+    if (a1 >= hi) {
+      a1 = hi;
+      v1 = std::min(v1, 0.0);  // plastic impact: the outward rate is absorbed by the stop
+    } else if (a1 <= lo) {
+      a1 = lo;
+      v1 = std::max(v1, 0.0);
+    }
+    changed = changed || a1 != a || v1 != v;
+    a = a1;
+    v = v1;
+  }
+  return changed;
 }
 
 void gimbalTrig(const double* x, GimbalTrig& g) {

@@ -26,9 +26,33 @@
 //
 // Actuators (8 servos, 8 rotors), each with its own state:
 //   servo, first order:  a' = sat_r((a_cmd - a) / T_s)
-//   servo, second order: a' = v (held at a hard stop at the range ends),
-//                         v' = w_n^2 (a_cmd - a) - 2 zeta w_n v, with |v| <= r_max
+//   servo, second order: a' = v, v' = w_n^2 (a_cmd - a) - 2 zeta w_n v, on the set
+//                         lo <= a <= hi, |v| <= r_max (below)
 //   rotor:               W' = (W_cmd - W) / T_m
+//
+// The second-order servo's constraints, a hybrid system (a projected ODE with events):
+//   Rate limit, a state constraint on v: at v = +r_max with v' > 0 (or -r_max with v' < 0) the
+//     rate state saturates, v' = 0; it leaves the limit as soon as the unconstrained v' points
+//     back inside.
+//   Hard stop at hi (lo mirrored), a state constraint on a: a' = v can only keep a <= hi if
+//     v <= 0 there, so the stop is plastic (no rebound): when a reaches hi with v > 0 the rate
+//     state jumps to 0 (an event: the stop absorbs the servo's momentum), and while at the stop
+//     with the unconstrained v' >= 0 (pushing outward) a' = 0, v = 0 and v' = 0. Once
+//     v' = w_n^2 (a_cmd - hi) < 0, i.e. at once when the command is back inside the range, the
+//     servo leaves the stop from rest: a(t) = c + (hi - c) e^{-zeta w_n t}
+//     (cos w_d t + zeta / sqrt(1 - zeta^2) sin w_d t), w_d = w_n sqrt(1 - zeta^2).
+//     Without the jump the rate state would keep its impact value (up to r_max) at the stop, and
+//     the servo would stay there until the damping term had run it down (58 ms for w_n = 60,
+//     zeta = 0.3, issue 16): a' = v is then not the servo's rate, and the law is not an ODE on
+//     the constraint set.
+// The right-hand side (actuatorDerivatives) applies the constrained law on the set and gates the
+// outward derivatives beyond it; the jumps are events: servoConstraintEvents() crosses zero
+// upward where a trajectory meets a constraint (CVODE and ARKODE locate it by root finding, stop
+// there and restart after projectServoStates()), and RK4 projects after every step, which
+// places the impact at the end of the step in which the stop is crossed (an event-time error of
+// at most one step, and exact on the constraint set otherwise). Every integrator also projects
+// the state it returns at a tick, so a state at a tick never lies beyond the range or the rate
+// limit, not even by the integration tolerance.
 // With ideal actuators the actuator states are set to the command at every control tick and
 // their derivatives are zero.
 #pragma once
@@ -113,6 +137,19 @@ void gimbalTrigFrom(const double* x, const double* x_ref, const GimbalTrig& ref,
 
 // Derivatives of the actuator states only (servo angles/rates, rotor speeds).
 void actuatorDerivatives(const Model& model, const ActuatorCommand& cmd, const double* x, double* xdot);
+
+// Second-order servo constraints (above): present with second-order servos and non-ideal
+// actuators.
+bool hasServoConstraints(const Model& model);
+// Event functions, kNumServoEvents of them, each crossing zero upward (negative -> positive) when
+// the state meets a constraint from inside: for servo channel k (0..3 alpha, 4..7 beta)
+// g[4k] = a - hi, g[4k + 1] = lo - a, g[4k + 2] = v - r_max, g[4k + 3] = -r_max - v.
+constexpr int kNumServoEvents = 4 * kNumServos;
+void servoConstraintEvents(const Model& model, const double* x, double* g);
+// Project the servo states onto the constraint set: |v| <= r_max, and at or beyond a stop the
+// angle onto it with the outward rate set to 0 (the plastic impact). Returns true if anything
+// changed. No-op without servo constraints.
+bool projectServoStates(const Model& model, double* x);
 
 // The body wrench at state x, given the actuator-state derivatives already in xdot; `trig`
 // (optional) holds the sines and cosines of x's gimbal angles.

@@ -181,6 +181,22 @@ void check(int flag, const char* what) {
   if (flag != 0) throw std::runtime_error(std::string("SUNDIALS setup failed in ") + what);
 }
 
+// Second-order servo constraints as root functions (dynamics.hpp): each crosses zero upward
+// where the state meets a constraint. `Owner` (Cvode or Erk, the solver's user data) holds the model.
+template <class Owner>
+int servoEventFn(sunrealtype /*t*/, N_Vector y, sunrealtype* gout, void* user_data) {
+  servoConstraintEvents(*static_cast<Owner*>(user_data)->model, N_VGetArrayPointer(y), gout);
+  return 0;
+}
+
+// Every event function only in its upward direction (into the constraint).
+struct ServoEventDirections {
+  int dir[kNumServoEvents] = {};
+  ServoEventDirections() {
+    for (int& d : dir) d = +1;
+  }
+};
+
 // A SUNDIALS context and a state vector of n entries holding a valid state (unit quaternion;
 // the full and the reduced state have it at the same index).
 void createContextAndVector(SUNContext& ctx, N_Vector& y, int n, bool fast_ops) {
@@ -212,6 +228,12 @@ Integrator::Integrator(const Model& model, const IntegratorConfig& config) : mod
       check(ERKStepSStolerances(e.mem, config_.rtol, config_.atol), "ERKStepSStolerances");
     }
     check(ERKStepSetUserData(e.mem, &e), "ERKStepSetUserData");
+    if (hasServoConstraints(model_)) {
+      ServoEventDirections d;
+      check(ERKStepRootInit(e.mem, kNumServoEvents, &servoEventFn<Erk>), "ERKStepRootInit");
+      check(ERKStepSetRootDirection(e.mem, d.dir), "ERKStepSetRootDirection");
+      check(ERKStepSetNoInactiveRootWarn(e.mem), "ERKStepSetNoInactiveRootWarn");
+    }
     check(ERKStepSetTableNum(e.mem, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum");
     check(ERKStepSetMaxNumSteps(e.mem, config_.max_steps), "ERKStepSetMaxNumSteps");
     if (config_.max_step > 0.0) check(ERKStepSetMaxStep(e.mem, config_.max_step), "ERKStepSetMaxStep");
@@ -236,6 +258,12 @@ Integrator::Integrator(const Model& model, const IntegratorConfig& config) : mod
     check(CVodeSStolerances(c.mem, config_.rtol, config_.atol), "CVodeSStolerances");
   }
   check(CVodeSetUserData(c.mem, &c), "CVodeSetUserData");
+  if (hasServoConstraints(model_)) {
+    ServoEventDirections d;
+    check(CVodeRootInit(c.mem, kNumServoEvents, &servoEventFn<Cvode>), "CVodeRootInit");
+    check(CVodeSetRootDirection(c.mem, d.dir), "CVodeSetRootDirection");
+    check(CVodeSetNoInactiveRootWarn(c.mem), "CVodeSetNoInactiveRootWarn");
+  }
   check(CVodeSetMaxNumSteps(c.mem, config_.max_steps), "CVodeSetMaxNumSteps");
   if (config_.max_step > 0.0) check(CVodeSetMaxStep(c.mem, config_.max_step), "CVodeSetMaxStep");
   const int max_order = config_.max_order > 0 ? config_.max_order : (adams && c.reduced ? 3 : 0);
@@ -282,6 +310,9 @@ bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, State
       gimbalTrigFrom(tmp.data(), x.data(), g0, g);
       rhs(model_, cmd, tmp.data(), k4.data(), nullptr, &g);
       x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+      // Second-order servo constraints: the step may cross a stop or the rate limit (its stages
+      // straddle the kink); project onto the constraint set, the impact at the step's end.
+      projectServoStates(model_, x.data());
     }
     stats_.steps += n;
     stats_.rhs_evals += 4L * n;
@@ -330,13 +361,42 @@ bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, State
   sunrealtype t = t0;
   while (flag >= 0 && t < t1) {
     flag = CVode(c.mem, t1, c.y, &t, CV_NORMAL);
+    // A second-order servo met a constraint at t (root finding): project (the impact on a stop)
+    // and restart there, unless at t1, where the state returned is projected below.
+    if (flag == CV_ROOT_RETURN && t < t1 && projectServoStates(model_, y)) {
+      addCvodeStats();
+      flag = CVodeReInit(c.mem, t, c.y);
+      if (flag == CV_SUCCESS) flag = CVodeSetStopTime(c.mem, t1);
+      c.base = {};
+      ++stats_.restarts;
+    }
   }
   c.t_last = t1;
   if (flag >= 0 && config_.reuse_initial_step) {
     sunrealtype h0 = 0.0;
     if (CVodeGetActualInitStep(c.mem, &h0) == CV_SUCCESS && h0 > 0.0) c.h0_last = h0;
   }
-  // CVODE's counters run since the last reinit: add what this tick added.
+  addCvodeStats();
+  if (flag < 0) {
+    c.initialized = false;
+    char* name = CVodeGetReturnFlagName(flag);  // malloc'd by SUNDIALS
+    error_ = std::string("CVODE failed: ") + (name ? name : "?") + ": " + c.last_error;
+    std::free(name);
+    return false;
+  }
+  if (c.reduced) {
+    fromReduced(model_, c.flow, t1, y, x.data());
+    c.x_last = x;
+  } else {
+    for (int k = 0; k < idx::kSize; ++k) x[k] = y[k];
+    projectServoStates(model_, x.data());  // (a change of x restarts the next tick)
+  }
+  return true;
+}
+
+void Integrator::addCvodeStats() {
+  // CVODE's counters run since the last reinit: add what was added since the last call.
+  Cvode& c = *cvode_;
   Cvode::Counters now;
   CVodeGetNumSteps(c.mem, &now.steps);
   CVodeGetNumRhsEvals(c.mem, &now.rhs);
@@ -353,20 +413,6 @@ bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, State
   stats_.nonlinear_failures += now.ncf - c.base.ncf;
   stats_.jacobian_evals += now.jac - c.base.jac;
   c.base = now;
-  if (flag < 0) {
-    c.initialized = false;
-    char* name = CVodeGetReturnFlagName(flag);  // malloc'd by SUNDIALS
-    error_ = std::string("CVODE failed: ") + (name ? name : "?") + ": " + c.last_error;
-    std::free(name);
-    return false;
-  }
-  if (c.reduced) {
-    fromReduced(model_, c.flow, t1, y, x.data());
-    c.x_last = x;
-  } else {
-    for (int k = 0; k < idx::kSize; ++k) x[k] = y[k];
-  }
-  return true;
 }
 
 bool Integrator::advanceErk(double t0, double t1, const ActuatorCommand& cmd, StateVector& x) {
@@ -384,7 +430,15 @@ bool Integrator::advanceErk(double t0, double t1, const ActuatorCommand& cmd, St
   if (flag == ARK_SUCCESS && e.h_next > 0.0) flag = ERKStepSetInitStep(e.mem, std::min(e.h_next, t1 - t0));
   if (flag == ARK_SUCCESS) flag = ERKStepSetStopTime(e.mem, t1);
   sunrealtype t = t0;
-  while (flag >= 0 && t < t1) flag = ERKStepEvolve(e.mem, t1, e.y, &t, ARK_NORMAL);
+  while (flag >= 0 && t < t1) {
+    flag = ERKStepEvolve(e.mem, t1, e.y, &t, ARK_NORMAL);
+    // A second-order servo met a constraint at t: project and restart there (as with CVODE).
+    if (flag == ARK_ROOT_RETURN && t < t1 && projectServoStates(model_, y)) {
+      flag = ERKStepReset(e.mem, t, e.y);
+      if (flag == ARK_SUCCESS) flag = ERKStepSetStopTime(e.mem, t1);
+      ++stats_.restarts;
+    }
+  }
   // Add this tick's work, whether or not the reset zeroed ARKODE's counters.
   auto add = [](long now, long& base, long& total) {
     total += now >= base ? now - base : now;
@@ -405,6 +459,7 @@ bool Integrator::advanceErk(double t0, double t1, const ActuatorCommand& cmd, St
     fromReduced(model_, e.flow, t1, y, x.data());
   } else {
     for (int k = 0; k < idx::kSize; ++k) x[k] = y[k];
+    projectServoStates(model_, x.data());
   }
   return true;
 }

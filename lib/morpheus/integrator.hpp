@@ -64,7 +64,8 @@ struct IntegratorStats {
   long error_test_failures = 0;
   long nonlinear_failures = 0; // nonlinear-solver convergence failures
   long jacobian_evals = 0;     // BDF only
-  long restarts = 0;           // CVODE reinitialisations (input or state changed at a tick)
+  long restarts = 0;           // CVODE reinitialisations (input or state changed at a tick, or a
+                               // second-order servo met a constraint within one)
   bool exact_actuators = false;  // the reduced, exact-actuator formulation was used
 };
 
@@ -91,6 +92,7 @@ class Integrator {
   struct Cvode;
   struct Erk;
   bool advanceErk(double t0, double t1, const ActuatorCommand& cmd, StateVector& x);
+  void addCvodeStats();  // add CVODE's counters since the last call (or reinit) to stats_
   const Model& model_;
   IntegratorConfig config_;
   IntegratorStats stats_;
