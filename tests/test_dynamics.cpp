@@ -2,8 +2,10 @@
 // conservation laws and an independent per-rotor computation.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "morpheus/dynamics.hpp"
@@ -301,4 +303,103 @@ TEST(Dynamics, GimbalTrigByAngleAdditionEqualsDirect) {
   // Angle addition: a few roundings of unit-size products, i.e. a few 1e-16.
   EXPECT_LT(worst, 1e-15);
   EXPECT_LT(worst_rhs, 1e-13);
+}
+
+namespace {
+
+// Torque-free (gravity, thrust and drag off) open loop with eight different rotor speeds and
+// gimbal steps at 0.2, 0.45 and 0.7 s: every step changes the rotors' momentum h_B relative to
+// the body, in magnitude (speeds) and direction (gimbal angles).
+Scenario momentumJumps(IntegratorMethod method, double duration = 1.0) {
+  Scenario s = baseScenario(duration);
+  s.integrator.method = method;
+  s.gravity_W.setZero();
+  s.vehicle.inertia << 0.06, 0.004, -0.002, 0.004, 0.05, 0.003, -0.002, 0.003, 0.1;
+  s.vehicle.rotor.thrust_coefficient = 0.0;
+  s.vehicle.rotor.drag_coefficient = 0.0;
+  s.vehicle.rotor.inertia = 2e-4;
+  s.initial.w_B = Eigen::Vector3d(0.3, -0.2, 0.5);
+  s.integrator.rtol = 1e-12;
+  s.integrator.atol = 1e-12;
+  ActuatorCommand c0, c1, c2, c3;
+  c0.alpha << 0.1, -0.2, 0.3, 0.0;
+  c0.beta << 0.0, 0.2, -0.1, 0.3;
+  c0.omega << 100, 200, 300, 400, 500, 600, 700, 800;
+  c1 = c0;
+  c1.omega << 900, 50, 100, 700, 550, 450, 800, 150;
+  c2 = c1;
+  c2.alpha << 0.8, -0.5, 0.3, 1.2;
+  c2.beta << -0.6, 0.4, 0.9, -1.0;
+  c3 = c2;
+  c3.alpha << -0.4, 0.6, -0.9, 0.2;
+  c3.omega << 300, 800, 650, 50, 100, 900, 250, 500;
+  s.schedule.points = {{0.0, c0}, {0.2, c1}, {0.45, c2}, {0.7, c3}};
+  return s;
+}
+
+}  // namespace
+
+// Ideal actuators: at each jump of the rotor momentum the body takes up -dh (the impulsive limit
+// of the lag model), so the total angular momentum R_WB (J w + h) is conserved across every jump,
+// to the integration's tolerance (issue 10). Without the exchange it changed by |dh| ~ 0.1 N m s.
+TEST(IdealActuators, MomentumExchangeConservesTotalAngularMomentum) {
+  for (IntegratorMethod method : {IntegratorMethod::kCvodeAdams, IntegratorMethod::kCvodeBdf, IntegratorMethod::kArkodeErk}) {
+    SCOPED_TRACE(methodName(method));
+    Scenario s = momentumJumps(method);
+    s.ideal_actuators = true;
+    const auto tr = simulate(s);
+    ASSERT_TRUE(tr.ok);
+    const Model m(s.vehicle, true, s.gravity_W);
+    const Eigen::Vector3d L0 = angularMomentumW(m, tr.x.front());
+    double max_dL = 0.0, max_LB = 0.0, max_w = 0.0, max_dh = 0.0;
+    for (std::size_t k = 0; k < tr.x.size(); ++k) {
+      const StateVector& x = tr.x[k];
+      max_dL = std::max(max_dL, (angularMomentumW(m, x) - L0).norm());
+      max_LB = std::max(max_LB, angularMomentumW(m, x).norm());
+      max_w = std::max(max_w, x.segment<3>(idx::kW).norm());
+      if (k > 0) max_dh = std::max(max_dh, (rotorMomentum(m, x.data()) - rotorMomentum(m, tr.x[k - 1].data())).norm());
+    }
+    // Each step's local error is at most rtol |y_i| + atol per component: on q_WB (|q| = 1) a
+    // rotation error 2 (rtol + atol), moving L_W = R_WB L_B by |L_B| times that; on w_B a change
+    // of J w_B by at most lambda_max(J) (rtol |w| + atol) per component (sqrt(3) for the norm).
+    // Summed over every step (no growth over 1 s of torque-free motion at |w| < 10 rad/s).
+    const double rtol = s.integrator.rtol, atol = s.integrator.atol;
+    const double lambda_max = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(m.J_B).eigenvalues().maxCoeff();
+    const double per_step = 2.0 * (rtol + atol) * max_LB + std::sqrt(3.0) * lambda_max * (rtol * max_w + atol);
+    const double tol = static_cast<double>(tr.stats.steps) * per_step;
+    std::printf("%s: max |L_W - L_W(0)| = %.3g N m s (tolerance %.3g, %ld steps), largest jump |dh| = %.3g N m s\n",
+                methodName(method), max_dL, tol, tr.stats.steps, max_dh);
+    EXPECT_GT(max_dh, 0.05) << "the test must change the rotors' momentum";
+    EXPECT_LT(max_dL, tol);
+  }
+}
+
+// The lag model with time constants T -> 0 approaches the ideal exchange: the body rate some
+// time after a jump converges to the ideal actuators' one, the difference shrinking with T
+// (a lag of T delays the exchange by about T, an O(T) change of the motion after it).
+TEST(IdealActuators, LagModelApproachesImpulsiveExchange) {
+  Scenario ideal = momentumJumps(IntegratorMethod::kCvodeAdams, 0.3);
+  ideal.schedule.points.resize(2);  // one jump, at 0.2 s
+  ideal.ideal_actuators = true;
+  const auto ref = simulate(ideal);
+  ASSERT_TRUE(ref.ok);
+  const Model m(ideal.vehicle, true, ideal.gravity_W);
+  // The body rate's jump at 0.2 s, J^-1 |dh| (the scale of the effect).
+  const double w_jump = (m.J_B_inv * (rotorMomentum(m, ref.x[200].data()) - rotorMomentum(m, ref.x[199].data()))).norm();
+  const Eigen::Vector3d w_ideal = ref.x.back().segment<3>(idx::kW);
+  double last = INFINITY;
+  for (double T : {1e-2, 1e-3, 1e-4}) {
+    Scenario s = ideal;
+    s.ideal_actuators = false;
+    s.vehicle.rotor.time_constant = T;
+    s.vehicle.servo.time_constant = T;
+    s.vehicle.servo.rate_max = 1e9;  // a pure lag, as T -> 0
+    const auto tr = simulate(s);
+    ASSERT_TRUE(tr.ok);
+    const double err = (tr.x.back().segment<3>(idx::kW) - w_ideal).norm();
+    std::printf("T = %g s: |w_B - w_B,ideal| at 0.3 s = %.3g rad/s (jump of w_B %.3g rad/s)\n", T, err, w_jump);
+    EXPECT_LT(err, 0.3 * last) << "T = " << T;  // first order in T: a factor 10 per decade
+    last = err;
+  }
+  EXPECT_LT(last, 1e-3 * w_jump);
 }

@@ -153,12 +153,6 @@ inline ArmSums armSums(const Model& m, const GimbalTrig& g, const double* omega)
 
 }  // namespace
 
-Eigen::Vector3d rotorMomentum(const Model& m, const double* x) {
-  GimbalTrig g;
-  gimbalTrig(x, g);
-  return armSums(m, g, x + idx::kOmega).h_B;
-}
-
 void reducedRhs(const Model& m, const ActuatorFlow& flow, double t, const double* y, double* ydot) {
   GimbalTrig g;
   double omega[kNumRotors];

@@ -73,10 +73,6 @@ class ActuatorFlow {
 // Body right-hand side y' = f(t, y) for the reduced state, actuators from `flow` at t.
 void reducedRhs(const Model& model, const ActuatorFlow& flow, double t, const double* y, double* ydot);
 
-// Rotor angular momentum relative to the body, h_B = sum_ij I_r s_j W_ij u_i (N m s), from the
-// actuator states of a full state vector.
-Eigen::Vector3d rotorMomentum(const Model& model, const double* x);
-
 // Full state -> reduced state (L_B = J w_B + h_B).
 void toReduced(const Model& model, const double* x, double* y);
 // Reduced state at t and the actuator flow -> full state (actuators from the flow at t,

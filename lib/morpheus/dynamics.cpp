@@ -243,9 +243,29 @@ void renormalizeQuaternion(StateVector& x, bool force) {
   if (force || std::abs(n - 1.0) > kQuaternionNormTolerance) x.segment<4>(idx::kQ) /= n;
 }
 
+Eigen::Vector3d rotorMomentum(const Model& m, const double* x) {
+  const double Ir = m.params.rotor.inertia;
+  Eigen::Vector3d h_B = Eigen::Vector3d::Zero();
+  for (int i = 0; i < kNumArms; ++i) {
+    const int j0 = 2 * i, j1 = 2 * i + 1;
+    const double h_axial = Ir * (m.spin[j0] * x[idx::kOmega + j0] + m.spin[j1] * x[idx::kOmega + j1]);
+    if (h_axial != 0.0) h_B += h_axial * thrustDirection(x[idx::kAlpha + i], x[idx::kBeta + i]);
+  }
+  return h_B;
+}
+
+void snapActuatorsToCommand(const Model& m, const ActuatorCommand& cmd, StateVector& x) {
+  const Eigen::Vector3d h_before = rotorMomentum(m, x.data());
+  setActuatorsToCommand(cmd, x);
+  const Eigen::Vector3d dh = rotorMomentum(m, x.data()) - h_before;
+  // Skipped when nothing changed (every arm's pair at equal speeds, as the allocator sets them):
+  // the state is then bitwise the one the snap alone gives.
+  if (dh.x() != 0.0 || dh.y() != 0.0 || dh.z() != 0.0) x.segment<3>(idx::kW) -= m.J_B_inv * dh;
+}
+
 void applyTick(const Model& m, const ActuatorCommand& cmd, StateVector& x, bool input_changed) {
   renormalizeQuaternion(x, input_changed);
-  if (m.ideal_actuators) setActuatorsToCommand(cmd, x);
+  if (m.ideal_actuators) snapActuatorsToCommand(m, cmd, x);
 }
 
 bool sameCommand(const ActuatorCommand& a, const ActuatorCommand& b) {

@@ -54,7 +54,17 @@
 // the state it returns at a tick, so a state at a tick never lies beyond the range or the rate
 // limit, not even by the integration tolerance.
 // With ideal actuators the actuator states are set to the command at every control tick and
-// their derivatives are zero.
+// their derivatives are zero. The rotors' momentum relative to the body, h_B, then jumps at a
+// tick by dh = h_B(after) - h_B(before) (a speed change, or a gimbal turning an arm whose two
+// rotors run at unequal speeds). That is the limit T -> 0 of the lags: over the transient, of
+// length ~T, the reaction -h' on the body integrates to -dh, while every bounded torque
+// (w x h, w x J w, lever arms, drag) integrates to O(T). So at the jump the body takes up the
+// impulse -dh: J w_B+ = J w_B- - dh, i.e. w_B += -J^-1 dh, and the total angular momentum
+// R_WB (J w_B + h_B) is continuous across the tick (q_WB, p_W, v_W do not jump: the force and
+// the angular rate are bounded over the transient; the drag torques of unequal speeds are not
+// impulsive and act through the right-hand side as before). In closed loop the allocator gives
+// both rotors of an arm the same speed, so h_B = 0 and nothing is exchanged.
+// tests/test_dynamics.cpp checks the conservation and the limit of the lag model.
 #pragma once
 
 #include <Eigen/Core>
@@ -160,8 +170,16 @@ BodyWrench bodyWrench(const Model& model, const double* x, const double* xdot, c
 void rhs(const Model& model, const ActuatorCommand& cmd, const double* x, double* xdot,
          BodyWrench* wrench_out = nullptr, const GimbalTrig* trig = nullptr);
 
-// Per-tick housekeeping: renormalise q_WB, and with ideal actuators set the actuator states to
-// cmd. The quaternion is renormalised at every tick whose input changed (the integrator restarts
+// Rotor angular momentum relative to the body, h_B = sum_ij I_r s_j W_ij u_i (N m s), from the
+// actuator states of a full state vector.
+Eigen::Vector3d rotorMomentum(const Model& model, const double* x);
+
+// Ideal actuators: set the actuator states to cmd and give the body the impulse -dh of the
+// rotors' momentum change (above).
+void snapActuatorsToCommand(const Model& model, const ActuatorCommand& cmd, StateVector& x);
+
+// Per-tick housekeeping: renormalise q_WB, and with ideal actuators snap the actuator states to
+// cmd (snapActuatorsToCommand). The quaternion is renormalised at every tick whose input changed (the integrator restarts
 // there anyway) and whenever |q| drifts from 1 by more than kQuaternionNormTolerance; under a held
 // input a drift below that is left alone so that CVODE can keep its history (the RHS rotates with
 // the normalised quaternion, and q' = q (x) [0, w] / 2 is scale-invariant).
