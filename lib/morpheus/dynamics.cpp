@@ -99,10 +99,10 @@ void servoConstraintEvents(const Model& m, const double* x, double* g) {
     double lo = 0.0, hi = 0.0;
     servoRange(s, k, lo, hi);
     const double a = x[idx::kAlpha + k], v = x[idx::kAlphaRate + k];
-    g[4 * k] = a - hi;
-    g[4 * k + 1] = lo - a;
-    g[4 * k + 2] = v - s.rate_max;
-    g[4 * k + 3] = -s.rate_max - v;
+    // One function per constraint pair (CVODE's root search costs per function and step): the
+    // two stops are far apart, so at most one of a - hi and lo - a is near zero at a time.
+    g[2 * k] = std::max(a - hi, lo - a);
+    g[2 * k + 1] = std::abs(v) - s.rate_max;
   }
 }
 

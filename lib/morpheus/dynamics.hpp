@@ -153,8 +153,8 @@ void actuatorDerivatives(const Model& model, const ActuatorCommand& cmd, const d
 bool hasServoConstraints(const Model& model);
 // Event functions, kNumServoEvents of them, each crossing zero upward (negative -> positive) when
 // the state meets a constraint from inside: for servo channel k (0..3 alpha, 4..7 beta)
-// g[4k] = a - hi, g[4k + 1] = lo - a, g[4k + 2] = v - r_max, g[4k + 3] = -r_max - v.
-constexpr int kNumServoEvents = 4 * kNumServos;
+// g[2k] = max(a - hi, lo - a) (a stop), g[2k + 1] = |v| - r_max (the rate limit).
+constexpr int kNumServoEvents = 2 * kNumServos;
 void servoConstraintEvents(const Model& model, const double* x, double* g);
 // Project the servo states onto the constraint set: |v| <= r_max, and at or beyond a stop the
 // angle onto it with the outward rate set to 0 (the plastic impact). Returns true if anything
