@@ -47,8 +47,9 @@
 //     the constraint set.
 // The right-hand side (actuatorDerivatives) applies the constrained law on the set and gates the
 // outward derivatives beyond it; the jumps are events: servoConstraintEvents() crosses zero
-// upward where a trajectory meets a constraint (CVODE and ARKODE locate it by root finding, stop
-// there and restart after projectServoStates()), and RK4 projects after every step, which
+// upward where a trajectory meets a constraint (with CVODE and ARKODE the integrator checks them
+// after every internal step, locates a crossing by bisection on the step's dense output, and
+// restarts there after projectServoStates()), and RK4 projects after every step, which
 // places the impact at the end of the step in which the stop is crossed (an event-time error of
 // at most one step, and exact on the constraint set otherwise). Every integrator also projects
 // the state it returns at a tick, so a state at a tick never lies beyond the range or the rate

@@ -12,6 +12,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -55,11 +56,52 @@ struct ReducedWeights {
   }
 };
 
+// Second-order servo constraint events (dynamics.hpp), located after every internal step on the
+// solver's dense output. (CVODE's and ARKODE's own root finding does the same, but Debian's
+// unoptimised SUNDIALS spent 16 % of a second-order-servo flip's instructions in it; here it costs
+// one evaluation of the event functions per step, and a bisection at an actual event.)
+struct ServoEvents {
+  double g_lo[kNumServoEvents] = {};  // the event functions at the start of the current step
+  N_Vector y_event = nullptr;         // work vector (owned by the solver's struct)
+
+  void start(const Model& m, const double* y) { servoConstraintEvents(m, y, g_lo); }
+  bool crossed(const double* g) const {
+    for (int i = 0; i < kNumServoEvents; ++i) {
+      if (g_lo[i] < 0.0 && g[i] >= 0.0) return true;
+    }
+    return false;
+  }
+  // After a step [t_lo, t_hi] that left y: if an event function crossed zero upward, find the
+  // earliest crossing by bisection on the dense output (dky(t, out) fills out with y(t)), put the
+  // state there, projected, into y and return true with t_hi moved to the event. The next step
+  // starts from the returned state either way.
+  template <class Dky>
+  bool afterStep(const Model& m, double t_lo, double& t_hi, double* y, int n, Dky dky) {
+    double g[kNumServoEvents];
+    servoConstraintEvents(m, y, g);
+    const bool hit = crossed(g);
+    if (hit) {
+      double* ye = N_VGetArrayPointer(y_event);
+      for (int it = 0; it < 64 && t_hi - t_lo > 4.0 * DBL_EPSILON * std::max(std::abs(t_hi), 1.0); ++it) {
+        const double t_mid = 0.5 * (t_lo + t_hi);
+        if (dky(t_mid, y_event) != 0) break;
+        servoConstraintEvents(m, ye, g);
+        (crossed(g) ? t_hi : t_lo) = t_mid;
+      }
+      if (dky(t_hi, y_event) == 0) std::copy(ye, ye + n, y);
+      projectServoStates(m, y);
+    }
+    start(m, y);
+    return hit;
+  }
+};
+
 // RAII owner of every SUNDIALS object; destroyed in reverse order of creation.
 struct Integrator::Cvode {
   SUNContext ctx = nullptr;
   N_Vector y = nullptr;
   void* mem = nullptr;
+  ServoEvents events;                    // second-order servos: their constraint events
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
   SUNNonlinearSolver NLS = nullptr;
@@ -83,6 +125,7 @@ struct Integrator::Cvode {
     if (NLS) SUNNonlinSolFree(NLS);
     if (LS) SUNLinSolFree(LS);
     if (A) SUNMatDestroy(A);
+    if (events.y_event) N_VDestroy(events.y_event);
     if (y) N_VDestroy(y);
     if (ctx) SUNContext_Free(&ctx);
   }
@@ -146,6 +189,7 @@ struct Integrator::Erk {
   void* mem = nullptr;
   const Model* model = nullptr;
   bool reduced = false;  // exact actuators: y is the reduced body state
+  ServoEvents events;    // second-order servos: their constraint events
   ReducedWeights weights;
   static int ewtFn(N_Vector y, N_Vector ewt, void* user_data) {
     static_cast<Erk*>(user_data)->weights.apply(N_VGetArrayPointer(y), N_VGetArrayPointer(ewt));
@@ -158,6 +202,7 @@ struct Integrator::Erk {
   char last_error[512] = {0};
   ~Erk() {
     if (mem) ERKStepFree(&mem);
+    if (events.y_event) N_VDestroy(events.y_event);
     if (y) N_VDestroy(y);
     if (ctx) SUNContext_Free(&ctx);
   }
@@ -181,22 +226,6 @@ void check(int flag, const char* what) {
   if (flag != 0) throw std::runtime_error(std::string("SUNDIALS setup failed in ") + what);
 }
 
-// Second-order servo constraints as root functions (dynamics.hpp): each crosses zero upward
-// where the state meets a constraint. `Owner` (Cvode or Erk, the solver's user data) holds the model.
-template <class Owner>
-int servoEventFn(sunrealtype /*t*/, N_Vector y, sunrealtype* gout, void* user_data) {
-  servoConstraintEvents(*static_cast<Owner*>(user_data)->model, N_VGetArrayPointer(y), gout);
-  return 0;
-}
-
-// Every event function only in its upward direction (into the constraint).
-struct ServoEventDirections {
-  int dir[kNumServoEvents] = {};
-  ServoEventDirections() {
-    for (int& d : dir) d = +1;
-  }
-};
-
 // A SUNDIALS context and a state vector of n entries holding a valid state (unit quaternion;
 // the full and the reduced state have it at the same index).
 void createContextAndVector(SUNContext& ctx, N_Vector& y, int n, bool fast_ops) {
@@ -218,6 +247,7 @@ Integrator::Integrator(const Model& model, const IntegratorConfig& config) : mod
     e.reduced = config_.exact_actuators && hasExactActuatorFlow(model_);
     stats_.exact_actuators = e.reduced;
     createContextAndVector(e.ctx, e.y, e.reduced ? ridx::kSize : idx::kSize, config_.fast_vector_ops);
+    if (hasServoConstraints(model_)) e.events.y_event = N_VClone(e.y);
     e.mem = ERKStepCreate(&Erk::rhsFn, 0.0, e.y, e.ctx);
     if (!e.mem) throw std::runtime_error("ERKStepCreate failed");
     check(ERKStepSetErrHandlerFn(e.mem, &Erk::errFn, &e), "ERKStepSetErrHandlerFn");
@@ -228,12 +258,6 @@ Integrator::Integrator(const Model& model, const IntegratorConfig& config) : mod
       check(ERKStepSStolerances(e.mem, config_.rtol, config_.atol), "ERKStepSStolerances");
     }
     check(ERKStepSetUserData(e.mem, &e), "ERKStepSetUserData");
-    if (hasServoConstraints(model_)) {
-      ServoEventDirections d;
-      check(ERKStepRootInit(e.mem, kNumServoEvents, &servoEventFn<Erk>), "ERKStepRootInit");
-      check(ERKStepSetRootDirection(e.mem, d.dir), "ERKStepSetRootDirection");
-      check(ERKStepSetNoInactiveRootWarn(e.mem), "ERKStepSetNoInactiveRootWarn");
-    }
     check(ERKStepSetTableNum(e.mem, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum");
     check(ERKStepSetMaxNumSteps(e.mem, config_.max_steps), "ERKStepSetMaxNumSteps");
     if (config_.max_step > 0.0) check(ERKStepSetMaxStep(e.mem, config_.max_step), "ERKStepSetMaxStep");
@@ -246,6 +270,7 @@ Integrator::Integrator(const Model& model, const IntegratorConfig& config) : mod
   c.n = c.reduced ? ridx::kSize : idx::kSize;
   stats_.exact_actuators = c.reduced;
   createContextAndVector(c.ctx, c.y, c.n, config_.fast_vector_ops);
+  if (hasServoConstraints(model_)) c.events.y_event = N_VClone(c.y);
   const bool adams = config_.method == IntegratorMethod::kCvodeAdams;
   c.mem = CVodeCreate(adams ? CV_ADAMS : CV_BDF, c.ctx);
   if (!c.mem) throw std::runtime_error("CVodeCreate failed");
@@ -258,12 +283,6 @@ Integrator::Integrator(const Model& model, const IntegratorConfig& config) : mod
     check(CVodeSStolerances(c.mem, config_.rtol, config_.atol), "CVodeSStolerances");
   }
   check(CVodeSetUserData(c.mem, &c), "CVodeSetUserData");
-  if (hasServoConstraints(model_)) {
-    ServoEventDirections d;
-    check(CVodeRootInit(c.mem, kNumServoEvents, &servoEventFn<Cvode>), "CVodeRootInit");
-    check(CVodeSetRootDirection(c.mem, d.dir), "CVodeSetRootDirection");
-    check(CVodeSetNoInactiveRootWarn(c.mem), "CVodeSetNoInactiveRootWarn");
-  }
   check(CVodeSetMaxNumSteps(c.mem, config_.max_steps), "CVodeSetMaxNumSteps");
   if (config_.max_step > 0.0) check(CVodeSetMaxStep(c.mem, config_.max_step), "CVodeSetMaxStep");
   const int max_order = config_.max_order > 0 ? config_.max_order : (adams && c.reduced ? 3 : 0);
@@ -359,11 +378,16 @@ bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, State
   }
   if (flag == CV_SUCCESS) flag = CVodeSetStopTime(c.mem, t1);
   sunrealtype t = t0;
+  const bool events = c.events.y_event != nullptr;
+  if (events) c.events.start(model_, y);
   while (flag >= 0 && t < t1) {
-    flag = CVode(c.mem, t1, c.y, &t, CV_NORMAL);
-    // A second-order servo met a constraint at t (root finding): project (the impact on a stop)
-    // and restart there, unless at t1, where the state returned is projected below.
-    if (flag == CV_ROOT_RETURN && t < t1 && projectServoStates(model_, y)) {
+    const double t_lo = t;
+    // With servo events one step at a time, each checked for an event.
+    flag = CVode(c.mem, t1, c.y, &t, events ? CV_ONE_STEP : CV_NORMAL);
+    const auto dky = [&c](double s, N_Vector out) { return CVodeGetDky(c.mem, s, 0, out); };
+    // A second-order servo met a constraint within the step: restart at the event from the
+    // projected state (the impact on a stop), unless at t1, where the state is returned as is.
+    if (flag >= 0 && events && c.events.afterStep(model_, t_lo, t, y, c.n, dky) && t < t1) {
       addCvodeStats();
       flag = CVodeReInit(c.mem, t, c.y);
       if (flag == CV_SUCCESS) flag = CVodeSetStopTime(c.mem, t1);
@@ -430,10 +454,15 @@ bool Integrator::advanceErk(double t0, double t1, const ActuatorCommand& cmd, St
   if (flag == ARK_SUCCESS && e.h_next > 0.0) flag = ERKStepSetInitStep(e.mem, std::min(e.h_next, t1 - t0));
   if (flag == ARK_SUCCESS) flag = ERKStepSetStopTime(e.mem, t1);
   sunrealtype t = t0;
+  const bool events = e.events.y_event != nullptr;
+  if (events) e.events.start(model_, y);
+  const int n = e.reduced ? ridx::kSize : idx::kSize;
   while (flag >= 0 && t < t1) {
-    flag = ERKStepEvolve(e.mem, t1, e.y, &t, ARK_NORMAL);
-    // A second-order servo met a constraint at t: project and restart there (as with CVODE).
-    if (flag == ARK_ROOT_RETURN && t < t1 && projectServoStates(model_, y)) {
+    const double t_lo = t;
+    flag = ERKStepEvolve(e.mem, t1, e.y, &t, events ? ARK_ONE_STEP : ARK_NORMAL);
+    const auto dky = [&e](double s, N_Vector out) { return ERKStepGetDky(e.mem, s, 0, out); };
+    // A second-order servo met a constraint within the step: restart there (as with CVODE).
+    if (flag >= 0 && events && e.events.afterStep(model_, t_lo, t, y, n, dky) && t < t1) {
       flag = ERKStepReset(e.mem, t, e.y);
       if (flag == ARK_SUCCESS) flag = ERKStepSetStopTime(e.mem, t1);
       ++stats_.restarts;
