@@ -341,7 +341,7 @@ Scenario momentumJumps(IntegratorMethod method, double duration = 1.0) {
 
 // Ideal actuators: at each jump of the rotor momentum the body takes up -dh (the impulsive limit
 // of the lag model), so the total angular momentum R_WB (J w + h) is conserved across every jump,
-// to the integration's tolerance (issue 10). Without the exchange it changed by |dh| ~ 0.1 N m s.
+// to the integration's tolerance (issue 10). Without the exchange it changed by up to 0.36 N m s here.
 TEST(IdealActuators, MomentumExchangeConservesTotalAngularMomentum) {
   for (IntegratorMethod method : {IntegratorMethod::kCvodeAdams, IntegratorMethod::kCvodeBdf, IntegratorMethod::kArkodeErk}) {
     SCOPED_TRACE(methodName(method));

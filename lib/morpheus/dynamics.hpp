@@ -42,8 +42,8 @@
 //     servo leaves the stop from rest: a(t) = c + (hi - c) e^{-zeta w_n t}
 //     (cos w_d t + zeta / sqrt(1 - zeta^2) sin w_d t), w_d = w_n sqrt(1 - zeta^2).
 //     Without the jump the rate state would keep its impact value (up to r_max) at the stop, and
-//     the servo would stay there until the damping term had run it down (58 ms for w_n = 60,
-//     zeta = 0.3, issue 16): a' = v is then not the servo's rate, and the law is not an ODE on
+//     the servo would stay there until the damping term had run it down (59 ms at 1 kHz for
+//     w_n = 60, zeta = 0.3, command 1 -> 0.99 rad at the stop 1 rad, issue 16): a' = v is then not the servo's rate, and the law is not an ODE on
 //     the constraint set.
 // The right-hand side (actuatorDerivatives) applies the constrained law on the set and gates the
 // outward derivatives beyond it; the jumps are events: servoConstraintEvents() crosses zero
@@ -54,6 +54,7 @@
 // at most one step, and exact on the constraint set otherwise). Every integrator also projects
 // the state it returns at a tick, so a state at a tick never lies beyond the range or the rate
 // limit, not even by the integration tolerance.
+//
 // With ideal actuators the actuator states are set to the command at every control tick and
 // their derivatives are zero. The rotors' momentum relative to the body, h_B, then jumps at a
 // tick by dh = h_B(after) - h_B(before) (a speed change, or a gimbal turning an arm whose two
