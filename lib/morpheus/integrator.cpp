@@ -386,7 +386,7 @@ bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, State
     flag = CVode(c.mem, t1, c.y, &t, events ? CV_ONE_STEP : CV_NORMAL);
     const auto dky = [&c](double s, N_Vector out) { return CVodeGetDky(c.mem, s, 0, out); };
     // A second-order servo met a constraint within the step: restart at the event from the
-    // projected state (the impact on a stop), unless at t1, where the state is returned as is.
+    // projected state (the impact on a stop), unless at t1, where that state is returned.
     if (flag >= 0 && events && c.events.afterStep(model_, t_lo, t, y, c.n, dky) && t < t1) {
       addCvodeStats();
       flag = CVodeReInit(c.mem, t, c.y);
