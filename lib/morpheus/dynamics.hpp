@@ -26,11 +26,47 @@
 //
 // Actuators (8 servos, 8 rotors), each with its own state:
 //   servo, first order:  a' = sat_r((a_cmd - a) / T_s)
-//   servo, second order: a' = v (held at a hard stop at the range ends),
-//                         v' = w_n^2 (a_cmd - a) - 2 zeta w_n v, with |v| <= r_max
+//   servo, second order: a' = v, v' = w_n^2 (a_cmd - a) - 2 zeta w_n v, on the set
+//                         lo <= a <= hi, |v| <= r_max (below)
 //   rotor:               W' = (W_cmd - W) / T_m
+//
+// The second-order servo's constraints, a hybrid system (a projected ODE with events):
+//   Rate limit, a state constraint on v: at v = +r_max with v' > 0 (or -r_max with v' < 0) the
+//     rate state saturates, v' = 0; it leaves the limit as soon as the unconstrained v' points
+//     back inside.
+//   Hard stop at hi (lo mirrored), a state constraint on a: a' = v can only keep a <= hi if
+//     v <= 0 there, so the stop is plastic (no rebound): when a reaches hi with v > 0 the rate
+//     state jumps to 0 (an event: the stop absorbs the servo's momentum), and while at the stop
+//     with the unconstrained v' >= 0 (pushing outward) a' = 0, v = 0 and v' = 0. Once
+//     v' = w_n^2 (a_cmd - hi) < 0, i.e. at once when the command is back inside the range, the
+//     servo leaves the stop from rest: a(t) = c + (hi - c) e^{-zeta w_n t}
+//     (cos w_d t + zeta / sqrt(1 - zeta^2) sin w_d t), w_d = w_n sqrt(1 - zeta^2).
+//     Without the jump the rate state would keep its impact value (up to r_max) at the stop, and
+//     the servo would stay there until the damping term had run it down (59 ms at 1 kHz for
+//     w_n = 60, zeta = 0.3, command 1 -> 0.99 rad at the stop 1 rad, issue 16): a' = v is then not the servo's rate, and the law is not an ODE on
+//     the constraint set.
+// The right-hand side (actuatorDerivatives) applies the constrained law on the set and gates the
+// outward derivatives beyond it; the jumps are events: servoConstraintEvents() crosses zero
+// upward where a trajectory meets a constraint (with CVODE and ARKODE the integrator checks them
+// after every internal step, locates a crossing by bisection on the step's dense output, and
+// restarts there after projectServoStates()), and RK4 projects after every step, which
+// places the impact at the end of the step in which the stop is crossed (an event-time error of
+// at most one step, and exact on the constraint set otherwise). Every integrator also projects
+// the state it returns at a tick, so a state at a tick never lies beyond the range or the rate
+// limit, not even by the integration tolerance.
+//
 // With ideal actuators the actuator states are set to the command at every control tick and
-// their derivatives are zero.
+// their derivatives are zero. The rotors' momentum relative to the body, h_B, then jumps at a
+// tick by dh = h_B(after) - h_B(before) (a speed change, or a gimbal turning an arm whose two
+// rotors run at unequal speeds). That is the limit T -> 0 of the lags: over the transient, of
+// length ~T, the reaction -h' on the body integrates to -dh, while every bounded torque
+// (w x h, w x J w, lever arms, drag) integrates to O(T). So at the jump the body takes up the
+// impulse -dh: J w_B+ = J w_B- - dh, i.e. w_B += -J^-1 dh, and the total angular momentum
+// R_WB (J w_B + h_B) is continuous across the tick (q_WB, p_W, v_W do not jump: the force and
+// the angular rate are bounded over the transient; the drag torques of unequal speeds are not
+// impulsive and act through the right-hand side as before). In closed loop the allocator gives
+// both rotors of an arm the same speed, so h_B = 0 and nothing is exchanged.
+// tests/test_dynamics.cpp checks the conservation and the limit of the lag model.
 #pragma once
 
 #include <Eigen/Core>
@@ -114,6 +150,19 @@ void gimbalTrigFrom(const double* x, const double* x_ref, const GimbalTrig& ref,
 // Derivatives of the actuator states only (servo angles/rates, rotor speeds).
 void actuatorDerivatives(const Model& model, const ActuatorCommand& cmd, const double* x, double* xdot);
 
+// Second-order servo constraints (above): present with second-order servos and non-ideal
+// actuators.
+bool hasServoConstraints(const Model& model);
+// Event functions, kNumServoEvents of them, each crossing zero upward (negative -> positive) when
+// the state meets a constraint from inside: for servo channel k (0..3 alpha, 4..7 beta)
+// g[2k] = max(a - hi, lo - a) (a stop), g[2k + 1] = |v| - r_max (the rate limit).
+constexpr int kNumServoEvents = 2 * kNumServos;
+void servoConstraintEvents(const Model& model, const double* x, double* g);
+// Project the servo states onto the constraint set: |v| <= r_max, and at or beyond a stop the
+// angle onto it with the outward rate set to 0 (the plastic impact). Returns true if anything
+// changed. No-op without servo constraints.
+bool projectServoStates(const Model& model, double* x);
+
 // The body wrench at state x, given the actuator-state derivatives already in xdot; `trig`
 // (optional) holds the sines and cosines of x's gimbal angles.
 BodyWrench bodyWrench(const Model& model, const double* x, const double* xdot, const GimbalTrig* trig = nullptr);
@@ -123,8 +172,16 @@ BodyWrench bodyWrench(const Model& model, const double* x, const double* xdot, c
 void rhs(const Model& model, const ActuatorCommand& cmd, const double* x, double* xdot,
          BodyWrench* wrench_out = nullptr, const GimbalTrig* trig = nullptr);
 
-// Per-tick housekeeping: renormalise q_WB, and with ideal actuators set the actuator states to
-// cmd. The quaternion is renormalised at every tick whose input changed (the integrator restarts
+// Rotor angular momentum relative to the body, h_B = sum_ij I_r s_j W_ij u_i (N m s), from the
+// actuator states of a full state vector.
+Eigen::Vector3d rotorMomentum(const Model& model, const double* x);
+
+// Ideal actuators: set the actuator states to cmd and give the body the impulse -dh of the
+// rotors' momentum change (above).
+void snapActuatorsToCommand(const Model& model, const ActuatorCommand& cmd, StateVector& x);
+
+// Per-tick housekeeping: renormalise q_WB, and with ideal actuators snap the actuator states to
+// cmd (snapActuatorsToCommand). The quaternion is renormalised at every tick whose input changed (the integrator restarts
 // there anyway) and whenever |q| drifts from 1 by more than kQuaternionNormTolerance; under a held
 // input a drift below that is left alone so that CVODE can keep its history (the RHS rotates with
 // the normalised quaternion, and q' = q (x) [0, w] / 2 is scale-invariant).
