@@ -1,3 +1,3 @@
 add_executable(morpheus-sim main.cpp)
 target_compile_options(morpheus-sim PRIVATE ${MORPHEUS_WARNINGS})
-target_link_libraries(morpheus-sim PRIVATE morpheus CLI11::CLI11)
+target_link_libraries(morpheus-sim PRIVATE morpheus CLI11::CLI11 fmt::fmt)

@@ -1,11 +1,15 @@
-// morpheus-sim: command-line front end. Exit codes (README, "Exit codes"):
-//   0 ran, every expectation held; 1 an expectation failed; 2 bad input; 3 simulation failed.
+// morpheus-sim: command-line front end. Commands: a scenario file (run it), `validate`; each
+// command is a function taking its own argc/argv (kCommands). Exit codes: kExitCodesHelp (README,
+// "Exit codes").
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fmt/format.h>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -20,64 +24,146 @@ using namespace morpheus;
 namespace {
 
 volatile std::sig_atomic_t g_stop_signal = 0;
-extern "C" void onStopSignal(int sig) { g_stop_signal = sig; }
+// The first stop signal asks the run to stop: it does at its next right-hand-side evaluation,
+// then flushes its outputs and marks them partial (milliseconds). A second one ends the process
+// at once (only .partial files are then left, which the next run in the directory removes).
+extern "C" void onStopSignal(int sig) {
+  if (g_stop_signal != 0) _exit(128 + sig);
+  g_stop_signal = sig;
+}
 
 constexpr int kExitOk = 0;
 constexpr int kExitBadInput = 2;
+constexpr int kExitInternal = 4;
 
+const char* const kExitCodesHelp =
+    "Exit codes:\n"
+    "  0      ran; every expectation held\n"
+    "  1      ran; an expectation failed (each failed expectation is named on stderr, also with --quiet)\n"
+    "  2      bad input (command line, scenario or vehicle file), an output directory that cannot be\n"
+    "         written, or one in use by another run (the message names the holder)\n"
+    "  3      simulation failed (outputs written, marked failed and partial)\n"
+    "  4      internal error\n"
+    "  128+N  stopped by signal N: 129 SIGHUP, 130 SIGINT, 131 SIGQUIT, 143 SIGTERM (outputs flushed and\n"
+    "         marked partial; a second signal ends the run at once, leaving only .partial files)";
+
+void printError(const std::string& what) { std::fprintf(stderr, "error: %s\n", what.c_str()); }
+
+// Options that take a value never take the next option as it (`--out --quiet` would otherwise
+// write into a directory named "--quiet"). A value that begins with '-' is written OPTION=VALUE.
+bool optionValuesOk(int argc, char** argv, std::initializer_list<std::string> valued) {
+  for (int i = 1; i + 1 < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--") break;
+    if (std::find(valued.begin(), valued.end(), arg) == valued.end()) continue;
+    const std::string next = argv[i + 1];
+    if (next.size() > 1 && next[0] == '-') {
+      printError(fmt::format("{} needs a value, not the option '{}' (write {}=VALUE for a value that begins with '-')",
+                             arg, next, arg));
+      return false;
+    }
+    ++i;
+  }
+  return true;
+}
+
+// Parse; `done` when the command ends here (help, version, or a parse error: exit 2).
 int parseOrExit(CLI::App& app, int argc, char** argv, bool& done) {
-  done = false;
+  done = true;
+  if (!optionValuesOk(argc, argv, {"--out", "--set"})) return kExitBadInput;
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
-    done = true;
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
-    done = true;
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    done = true;
     app.exit(e);
     return kExitBadInput;
   }
+  done = false;
   return kExitOk;
 }
 
+// --set PATH=VALUE, repeatable; each takes exactly one value, so options and the scenario may
+// come in any order.
+void addSetOption(CLI::App& app, std::vector<std::string>& sets) {
+  app.add_option("--set", sets, "Override a scenario value: PATH=VALUE (repeatable)")->allow_extra_args(false);
+}
+
 int validateCommand(int argc, char** argv) {
-  CLI::App app{"morpheus-sim validate: parse and check a scenario without running it"};
+  CLI::App app{"morpheus-sim validate: parse and check a scenario without running it (writes nothing)"};
   app.name("morpheus-sim validate");
+  app.footer("Exit codes: 0 valid, 2 bad input (the message names file:line:column).");
   std::string scenario;
   std::vector<std::string> sets;
   app.add_option("scenario", scenario, "Scenario YAML file")->required();
-  app.add_option("--set", sets, "Override a scenario value: PATH=VALUE (repeatable)")->take_all();
+  addSetOption(app, sets);
   bool done = false;
   const int rc = parseOrExit(app, argc, argv, done);
   if (done) return rc;
   try {
     const Scenario s = loadScenario(scenario, sets);
-    std::printf("%s: ok (scenario '%s', %.6g s at %.6g Hz, vehicle mass %.6g kg)\n", scenario.c_str(), s.name.c_str(),
-                s.duration, s.control_rate, s.vehicle.mass);
+    std::fputs(fmt::format("{}: ok (scenario '{}', {} s at {} Hz, vehicle mass {} kg)\n", scenario, s.name, s.duration,
+                           s.control_rate, s.vehicle.mass)
+                   .c_str(),
+               stdout);
     return kExitOk;
   } catch (const InputError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+    printError(e.what());
     return kExitBadInput;
   }
+}
+
+// SIGHUP, SIGINT, SIGQUIT, SIGTERM stop the run cleanly (exit 128 + N). A signal that was ignored
+// when the program started stays ignored (nohup; background jobs of a shell without job
+// control). SA_RESTART: a write interrupted by a signal resumes instead of failing. SIGPIPE is
+// ignored: a closed stderr pipe must not kill the run before its outputs are written.
+void installStopHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = onStopSignal;
+  sa.sa_flags = SA_RESTART;
+  sigemptyset(&sa.sa_mask);
+  for (int sig : kStopSignals) sigaddset(&sa.sa_mask, sig);
+  for (int sig : kStopSignals) {
+    struct sigaction old {};
+    if (sigaction(sig, nullptr, &old) == 0 && old.sa_handler == SIG_IGN) continue;
+    sigaction(sig, &sa, nullptr);
+  }
+  std::signal(SIGPIPE, SIG_IGN);
+}
+
+void reportRun(const Scenario& s, const RunResult& r, const std::string& dir, bool quiet) {
+  if (r.exit_code == 3) printError(r.message);
+  if (r.exit_code > 128) std::fprintf(stderr, "%s: %s\n", s.name.c_str(), r.message.c_str());
+  for (const std::string& e : r.failed_expectations) std::fprintf(stderr, "%s: expectation failed: %s\n", s.name.c_str(), e.c_str());
+  if (quiet) return;
+  const char* outcome = r.exit_code == 0 ? "ok" : r.exit_code == 1 ? "expectation failed" : r.exit_code == 3 ? "FAILED" : "interrupted";
+  // Measured figures, rounded (their last digits are noise).
+  const std::string line = fmt::format(
+      "{}: {} in {:.3f} s wall ({:.1f}x real time), {} CVODE/RK4 steps, {:.2f} RHS evaluations per tick -> {}\n", s.name,
+      outcome, r.wall_time, r.real_time_factor, r.stats.steps,
+      r.stats.ticks ? double(r.stats.rhs_evals) / double(r.stats.ticks) : 0.0, dir);
+  std::fputs(line.c_str(), stderr);
 }
 
 int runCommand(int argc, char** argv) {
   CLI::App app{"morpheus-sim: rigid-body simulator of the MorphEUS omnidirectional co-axial quadrotor.\n"
                "  morpheus-sim SCENARIO.yaml [--out DIR] [--set PATH=VALUE]... [--quiet]\n"
                "  morpheus-sim validate SCENARIO.yaml [--set PATH=VALUE]...\n"
-               "Exit codes: 0 ok, 1 an expectation failed, 2 bad input, 3 simulation failed."};
+               "Options may come before or after the scenario."};
   app.name("morpheus-sim");
+  app.footer(kExitCodesHelp);
   app.set_version_flag("--version", std::string("morpheus-sim ") + MORPHEUS_VERSION);
   std::string scenario, out;
   std::vector<std::string> sets;
   bool quiet = false;
   app.add_option("scenario", scenario, "Scenario YAML file")->required();
-  app.add_option("--out", out, "Output directory (default: output.dir, else out/<scenario name>)");
-  app.add_option("--set", sets, "Override a scenario value: PATH=VALUE (repeatable)")->take_all();
-  app.add_flag("--quiet", quiet, "No progress line");
+  app.add_option("--out", out, "Output directory (default: output.dir, else out/<scenario name>); one run at a time")
+      ->allow_extra_args(false);
+  addSetOption(app, sets);
+  app.add_flag("--quiet", quiet,
+               "No progress line and no result line; errors, failed expectations and signals are still reported");
   bool done = false;
   const int rc = parseOrExit(app, argc, argv, done);
   if (done) return rc;
@@ -86,63 +172,55 @@ int runCommand(int argc, char** argv) {
   try {
     s = loadScenario(scenario, sets);
   } catch (const InputError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+    printError(e.what());
     return kExitBadInput;
   }
   const std::string dir = !out.empty() ? out : !s.output.dir.empty() ? s.output.dir : "out/" + s.name;
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir)) {
-    std::fprintf(stderr, "error: %s: cannot create the output directory (%s)\n", dir.c_str(),
-                 ec ? ec.message().c_str() : "not a directory");
+    printError(fmt::format("{}: cannot create the output directory ({})", dir, ec ? ec.message() : "not a directory"));
     return kExitBadInput;
   }
-  if (!s.output.csv) fs::remove(fs::path(dir) / "trajectory.csv", ec);  // no stale CSV beside a new summary
-
   RunOptions opt;
   opt.out_dir = dir;
   opt.progress = !quiet && isatty(STDERR_FILENO);
-  // SIGINT / SIGTERM: the run loop stops at the next tick, flushes the outputs and marks them
-  // partial; the exit code is 128 + the signal number.
-  struct sigaction sa {};
-  sa.sa_handler = onStopSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
   opt.stop_signal = &g_stop_signal;
+  installStopHandlers();
   try {
+    const DirectoryLock lock(dir);  // held until the run's outputs are written
     const RunResult r = runScenario(s, opt);
-    if (r.exit_code == 3) std::fprintf(stderr, "error: %s\n", r.message.c_str());
-    if (r.exit_code > 128) std::fprintf(stderr, "%s: %s\n", s.name.c_str(), r.message.c_str());
-    if (!quiet) {
-      std::fprintf(stderr, "%s: %s in %.3f s wall (%.1fx real time), %ld CVODE/RK4 steps, %.2f RHS evaluations per tick -> %s\n",
-                   s.name.c_str(),
-                   r.exit_code == 0   ? "ok"
-                   : r.exit_code == 1 ? "expectation failed"
-                   : r.exit_code == 3 ? "FAILED"
-                                      : "interrupted",
-                   r.wall_time, r.real_time_factor, r.stats.steps,
-                   r.stats.ticks ? double(r.stats.rhs_evals) / double(r.stats.ticks) : 0.0, dir.c_str());
-    }
+    reportRun(s, r, dir, quiet);
     return r.exit_code;
   } catch (const OutputError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+    printError(e.what());
     return kExitBadInput;
   }
 }
+
+struct Command {
+  const char* name;
+  int (*run)(int argc, char** argv);  // argv[0] is the command's name
+};
+constexpr Command kCommands[] = {{"validate", validateCommand}};
 
 }  // namespace
 
 int main(int argc, char** argv) {
   try {
-    if (argc >= 2 && std::string(argv[1]) == "validate") return validateCommand(argc - 1, argv + 1);
-    if (argc >= 2 && (std::string(argv[1]) == "batch" || std::string(argv[1]) == "envelope")) {
-      std::fprintf(stderr, "error: the '%s' command is not part of this version yet (see README)\n", argv[1]);
-      return kExitBadInput;
+    if (argc >= 2) {
+      const std::string first = argv[1];
+      for (const Command& c : kCommands) {
+        if (first == c.name) return c.run(argc - 1, argv + 1);
+      }
+      if (first == "batch" || first == "envelope") {
+        printError(fmt::format("the '{}' command is not part of this version yet (see README)", first));
+        return kExitBadInput;
+      }
     }
     return runCommand(argc, argv);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "internal error: %s\n", e.what());
-    return 4;
+    return kExitInternal;
   }
 }

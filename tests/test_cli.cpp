@@ -20,6 +20,10 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
+
 #include "morpheus/simulation.hpp"
 
 namespace fs = std::filesystem;
@@ -599,8 +603,8 @@ TEST(CliRun, ClosedLoopCsvHasTheContractColumns) {
 }
 
 // Output failures are bad input/environment (exit 2) with a clear message, and leave nothing that
-// looks complete: an output directory that cannot be created, and a disk that fills up (the
-// partial CSV is pointed at /dev/full, which fails every write with ENOSPC).
+// looks complete: an output directory that cannot be created, and writes that fail
+// (FailedWriteLeavesNoFinishedLookingFile below).
 TEST(CliOutput, UncreatableOutputDirectory) {
   TempDir tmp;
   const fs::path file = tmp.path() / "a_file";
@@ -608,22 +612,6 @@ TEST(CliOutput, UncreatableOutputDirectory) {
   const CliResult r = runSim({kClosedHover.string(), "--out", (file / "sub").string(), "--quiet"}, tmp);
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_TRUE(contains(r.output, "cannot create the output directory")) << r.output;
-}
-
-TEST(CliOutput, DiskFullLeavesNoCompleteLookingFile) {
-  for (const char* writer_thread : {"false", "true"}) {  // the error seen by either thread
-    TempDir tmp;
-    const fs::path out = tmp.path() / "full";
-    fs::create_directories(out);
-    fs::create_symlink("/dev/full", out / "trajectory.csv.partial");
-    const CliResult r = runSim({kClosedHover.string(), "--out", out.string(), "--quiet", "--set",
-                                std::string("output.writer_thread=") + writer_thread},
-                               tmp);
-    EXPECT_EQ(r.code, 2) << writer_thread << ": " << r.output;
-    EXPECT_TRUE(contains(r.output, "No space left on device")) << r.output;
-    EXPECT_FALSE(fs::exists(out / "trajectory.csv"));
-    EXPECT_FALSE(fs::exists(out / "summary.json"));
-  }
 }
 
 // An allocation that cannot be met: the flip passes gimbal lock, where the hybrid's alpha step
@@ -640,4 +628,340 @@ TEST(CliFailure, AllocationResidualBoundStopsTheRun) {
   expectValidCsv(out / "trajectory.csv");
   const std::string json = readFile(out / "summary.json");
   EXPECT_TRUE(std::regex_search(json, std::regex(R"("check"\s*:\s*"allocation")"))) << json;
+}
+
+// ---- run I/O: output directory claim, final row, signals, failed writes, messages, options ----
+
+namespace {
+
+// Run a bash script with job control on (set -m), so that background jobs keep the default
+// SIGINT and SIGQUIT dispositions (a non-interactive shell without job control makes its
+// background jobs ignore both, and the simulator keeps an inherited "ignore", as nohup expects).
+int runBash(const std::string& script) {
+  const int status = std::system(("bash -c " + shellQuote("set -m\n" + script)).c_str());
+  return status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+nlohmann::json readJson(const fs::path& p) { return nlohmann::json::parse(readFile(p)); }
+
+// The data rows' t column (the first field) of a CSV.
+std::vector<double> csvTimes(const fs::path& csv) {
+  std::vector<double> t;
+  const std::vector<std::string> rows = lines(readFile(csv));
+  for (std::size_t i = 1; i < rows.size(); ++i) t.push_back(std::strtod(rows[i].c_str(), nullptr));
+  return t;
+}
+
+// summary.json and trajectory.csv of `dir` belong to one run: the CSV's header is that of the
+// summary's controller type, its rows and bytes are the summary's csv_rows and csv_bytes, and its
+// last row is at the summary's simulated_time.
+void expectOneRunsFiles(const fs::path& dir) {
+  ASSERT_TRUE(fs::is_regular_file(dir / "summary.json")) << dir;
+  ASSERT_TRUE(fs::is_regular_file(dir / "trajectory.csv")) << dir;
+  EXPECT_FALSE(hasPartialFile(dir)) << dir;
+  const nlohmann::json j = readJson(dir / "summary.json");
+  const std::string csv = readFile(dir / "trajectory.csv");
+  const std::vector<std::string> rows = lines(csv);
+  ASSERT_GE(rows.size(), 2u);
+  const bool closed_loop = j.at("controller").at("type") == "geometric";
+  EXPECT_EQ(contains(rows[0], ",px_d,"), closed_loop) << j.at("name") << ": " << rows[0];
+  EXPECT_EQ(j.at("csv_rows").get<long>(), static_cast<long>(rows.size() - 1)) << dir;
+  EXPECT_EQ(j.at("csv_bytes").get<long>(), static_cast<long>(csv.size())) << dir;
+  EXPECT_EQ(csvTimes(dir / "trajectory.csv").back(), j.at("simulated_time").get<double>()) << dir;
+  expectValidCsv(dir / "trajectory.csv");
+}
+
+}  // namespace
+
+// A run holding a directory makes a second run on it fail at once (exit 2) naming the directory
+// and the holder's pid, and the second run writes nothing there.
+TEST(CliLock, SecondRunOnADirectoryInUseFailsNamingTheHolder) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "shared";
+  const fs::path t = tmp.path();
+  const std::string exe = shellQuote(kExe), o = shellQuote(out.string());
+  const std::string script =
+      exe + " " + shellQuote(kClosedHover.string()) + " --out " + o +
+      " --quiet --set duration=36000 >" + shellQuote((t / "first.txt").string()) + " 2>&1 & pid=$!\n" +
+      "for i in $(seq 200); do [ -e " + o + "/trajectory.csv.partial ] && break; sleep 0.05; done\n" + exe + " " +
+      shellQuote(kHover.string()) + " --out " + o + " --quiet --set duration=0.2 >" +
+      shellQuote((t / "second.txt").string()) + " 2>&1; echo $? >" + shellQuote((t / "second_rc").string()) +
+      "\necho $pid >" + shellQuote((t / "pid").string()) + "\nkill -TERM $pid; wait $pid; echo $? >" +
+      shellQuote((t / "first_rc").string());
+  ASSERT_EQ(runBash(script), 0);
+  const std::string second = readFile(t / "second.txt");
+  EXPECT_EQ(trim(readFile(t / "second_rc")), "2") << second;
+  EXPECT_TRUE(contains(second, out.string())) << second;
+  EXPECT_TRUE(contains(second, "in use")) << second;
+  EXPECT_TRUE(contains(second, "pid " + trim(readFile(t / "pid")))) << second;
+  EXPECT_EQ(trim(readFile(t / "first_rc")), "143") << readFile(t / "first.txt");
+  // What is left is the first run's, whole.
+  expectOneRunsFiles(out);
+  EXPECT_EQ(readJson(out / "summary.json").at("name"), "hover");
+}
+
+// Pairs of different scenarios started together on one directory, many times: each run either
+// completes (exit 0) or is turned away at once (exit 2, "in use"); every directory holds one
+// run's consistent CSV and summary.
+TEST(CliLock, ConcurrentPairsNeverMixTheirFiles) {
+  TempDir tmp;
+  constexpr int kPairs = 16;
+  std::string script;
+  for (int i = 0; i < kPairs; ++i) {
+    const std::string d = shellQuote((tmp.path() / ("pair" + std::to_string(i))).string());
+    script += shellQuote(kExe) + " " + shellQuote(kHover.string()) + " --quiet --set duration=0.3 --out " + d + " >" +
+              d + ".a 2>&1 & a=$!\n" + shellQuote(kExe) + " " + shellQuote(kClosedHover.string()) +
+              " --quiet --set duration=0.2 --out " + d + " >" + d + ".b 2>&1 & b=$!\n" + "wait $a; echo $? >" + d +
+              ".arc; wait $b; echo $? >" + d + ".brc\n";
+  }
+  ASSERT_EQ(runBash(script), 0);
+  int turned_away = 0;
+  for (int i = 0; i < kPairs; ++i) {
+    const fs::path d = tmp.path() / ("pair" + std::to_string(i));
+    SCOPED_TRACE(d.string());
+    int ok = 0;
+    for (const char* run : {"a", "b"}) {
+      const std::string rc = trim(readFile(d.string() + "." + run + "rc"));
+      const std::string said = readFile(d.string() + "." + run);
+      EXPECT_TRUE(rc == "0" || rc == "2") << run << ": " << rc << ": " << said;
+      if (rc == "0") ++ok;
+      if (rc == "2") {
+        ++turned_away;
+        EXPECT_TRUE(contains(said, "in use")) << said;
+      }
+    }
+    EXPECT_GE(ok, 1);
+    expectOneRunsFiles(d);
+  }
+  std::printf("[ info ] %d of %d runs found their directory in use\n", turned_away, 2 * kPairs);
+}
+
+// The last tick is always logged: rows at every log sample and at the final time, once.
+TEST(CliOutput, LastRowIsAtTheFinalTimeForAnyDuration) {
+  struct Case {
+    std::string duration, log_rate;
+    long every;  // ticks per row at 1 kHz
+    long ticks;
+  };
+  for (const Case& c : {Case{"0.123", "100", 10, 123}, Case{"7.001", "100", 10, 7001}, Case{"10", "0.25", 4000, 10000},
+                        Case{"10", "0.1", 10000, 10000}, Case{"5", "100", 10, 5000}}) {
+    SCOPED_TRACE("duration " + c.duration + ", log_rate " + c.log_rate);
+    TempDir tmp;
+    const fs::path out = tmp.path() / "o";
+    const CliResult r = runSim({kHover.string(), "--out", out.string(), "--quiet", "--set", "duration=" + c.duration,
+                                "--set", "output.log_rate=" + c.log_rate},
+                               tmp);
+    ASSERT_EQ(r.code, 0) << r.output;
+    std::vector<double> expected;
+    for (long k = 0; k <= c.ticks; k += c.every) expected.push_back(static_cast<double>(k) / 1000.0);
+    if (c.ticks % c.every != 0) expected.push_back(static_cast<double>(c.ticks) / 1000.0);
+    EXPECT_EQ(csvTimes(out / "trajectory.csv"), expected);
+    expectOneRunsFiles(out);
+    EXPECT_EQ(readJson(out / "summary.json").at("simulated_time").get<double>(), std::stod(c.duration));
+  }
+}
+
+namespace {
+struct StopResult {
+  int code = -1;
+  double seconds = 0.0;  // from the (last) signal to the exit
+  std::string output;
+};
+
+// Start morpheus-sim with args in the background, send it the signals after `delay` s and wait;
+// a watchdog kills it with SIGKILL after `bound` s.
+StopResult stopRun(const std::vector<std::string>& args, const std::vector<std::string>& signals, double delay,
+                   double bound, const TempDir& tmp) {
+  const fs::path t = tmp.path();
+  std::string cmd = shellQuote(kExe);
+  for (const auto& a : args) cmd += " " + shellQuote(a);
+  std::string kills;
+  for (const auto& s : signals) kills += "kill -" + s + " $pid; ";
+  const std::string res = shellQuote((t / "stop_result").string());
+  const std::string script = cmd + " >" + shellQuote((t / "stop_log").string()) + " 2>&1 </dev/null & pid=$!\n" +
+                             "sleep " + std::to_string(delay) + "\n" + kills + "t0=$(date +%s.%N)\n" +
+                             "( sleep " + std::to_string(bound) + "; kill -KILL $pid 2>/dev/null ) & dog=$!\n" +
+                             "wait $pid; rc=$?; t1=$(date +%s.%N); kill $dog 2>/dev/null; wait $dog 2>/dev/null\n" +
+                             "echo $rc $t0 $t1 >" + res;
+  StopResult r;
+  if (runBash(script) != 0) return r;
+  std::istringstream in(readFile(t / "stop_result"));
+  double t0 = 0.0, t1 = 0.0;
+  in >> r.code >> t0 >> t1;
+  r.seconds = t1 - t0;
+  r.output = readFile(t / "stop_log");
+  return r;
+}
+
+// A run whose first tick takes minutes: 0.1 s ticks with CVODE steps of at most 1 ns.
+std::vector<std::string> slowTickArgs(const fs::path& out) {
+  return {kHover.string(),          "--out", out.string(), "--quiet", "--set", "controller.rate=10", "--set",
+          "output.log_rate=10",     "--set", "duration=1", "--set",   "integrator.max_step=1e-9",    "--set",
+          "integrator.max_steps=100000000"};
+}
+
+void expectInterrupted(const fs::path& out, int signal) {
+  expectOneRunsFiles(out);
+  const nlohmann::json j = readJson(out / "summary.json");
+  EXPECT_EQ(j.at("status"), "interrupted");
+  EXPECT_EQ(j.at("partial"), true);
+  EXPECT_EQ(j.at("stopped_by_signal"), signal);
+}
+}  // namespace
+
+// A stop request takes effect inside a long tick (within the bound, not at the tick's end
+// minutes later): exit 128 + N, outputs flushed and marked partial, the last row at the last
+// complete tick.
+TEST(CliSignal, StopInsideALongTick) {
+  for (const auto& [name, number] : {std::pair<std::string, int>{"INT", 2}, {"TERM", 15}}) {
+    SCOPED_TRACE(name);
+    TempDir tmp;
+    const fs::path out = tmp.path() / "slow";
+    const StopResult r = stopRun(slowTickArgs(out), {name}, 1.0, 10.0, tmp);
+    EXPECT_EQ(r.code, 128 + number) << r.output;
+    EXPECT_LT(r.seconds, 2.0) << "the stop took effect only after " << r.seconds << " s";
+    expectInterrupted(out, number);
+  }
+}
+
+// A second SIGINT ends the run at once; whatever it leaves is one run's consistent files or only
+// .partial files, never a finished-looking mixture.
+TEST(CliSignal, SecondInterruptEndsAtOnce) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "slow";
+  const StopResult r = stopRun(slowTickArgs(out), {"INT", "INT"}, 1.0, 10.0, tmp);
+  EXPECT_EQ(r.code, 130) << r.output;
+  EXPECT_LT(r.seconds, 2.0);
+  if (fs::exists(out / "summary.json")) {
+    expectInterrupted(out, 2);
+  } else {
+    EXPECT_FALSE(fs::exists(out / "trajectory.csv"));
+  }
+}
+
+// Closing the terminal (SIGHUP) and SIGQUIT stop the run like SIGTERM: summary written.
+TEST(CliSignal, HangupAndQuitWriteTheSummary) {
+  for (const auto& [name, number] : {std::pair<std::string, int>{"HUP", 1}, {"QUIT", 3}}) {
+    SCOPED_TRACE(name);
+    TempDir tmp;
+    const fs::path out = tmp.path() / "long";
+    const StopResult r = stopRun({kClosedHover.string(), "--out", out.string(), "--quiet", "--set", "duration=36000"},
+                                 {name}, 1.0, 10.0, tmp);
+    EXPECT_EQ(r.code, 128 + number) << r.output;
+    expectInterrupted(out, number);
+  }
+}
+
+// Stale .partial files of a killed run are removed by the next run in the directory, also by one
+// that writes no CSV.
+TEST(CliOutput, StalePartialFilesAreCleaned) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "o";
+  fs::create_directories(out);
+  for (const char* f : {"trajectory.csv.partial", "summary.json.partial", "trajectory.csv"}) {
+    std::ofstream(out / f) << "t,px\n0,1\n";
+  }
+  const CliResult r =
+      runSim({kHover.string(), "--out", out.string(), "--quiet", "--set", "duration=0.1", "--set", "output.csv=false"},
+             tmp);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_FALSE(hasPartialFile(out));
+  EXPECT_FALSE(fs::exists(out / "trajectory.csv"));
+  EXPECT_EQ(readJson(out / "summary.json").at("csv_rows"), 0);
+}
+
+// A run that cannot write (a file size limit: every write beyond 16 KiB fails) in a directory
+// holding an earlier run's files leaves nothing that looks like a finished run: the CSV failing
+// (on the simulation's thread or on the writer thread), and the summary failing.
+TEST(CliOutput, FailedWriteLeavesNoFinishedLookingFile) {
+  struct Case {
+    std::string what, limit_kib;
+    std::vector<std::string> sets;
+  };
+  for (const Case& c : {Case{"csv inline", "16", {"output.writer_thread=false"}},
+                        Case{"csv on the writer thread", "16", {"output.writer_thread=true"}},
+                        Case{"summary", "1", {"output.csv=false"}}}) {
+    SCOPED_TRACE(c.what);
+    TempDir tmp;
+    const fs::path out = tmp.path() / "o";
+    const CliResult first = runSim({kClosedHover.string(), "--out", out.string(), "--quiet", "--set", "duration=1"}, tmp);
+    ASSERT_EQ(first.code, 0) << first.output;
+    ASSERT_TRUE(fs::exists(out / "trajectory.csv") && fs::exists(out / "summary.json"));
+    std::string cmd = "trap '' XFSZ; ulimit -f " + c.limit_kib + "; exec " + shellQuote(kExe) + " " +
+                      shellQuote(kClosedHover.string()) + " --out " + shellQuote(out.string()) + " --quiet";
+    for (const auto& s : c.sets) cmd += " --set " + shellQuote(s);
+    cmd += " >" + shellQuote((tmp.path() / "log").string()) + " 2>&1";
+    const int rc = runBash(cmd);
+    const std::string said = readFile(tmp.path() / "log");
+    EXPECT_EQ(rc, 2) << said;
+    EXPECT_TRUE(contains(said, "write failed")) << said;
+    EXPECT_FALSE(contains(said, "internal error")) << said;
+    EXPECT_FALSE(fs::exists(out / "trajectory.csv"));
+    EXPECT_FALSE(fs::exists(out / "summary.json"));
+  }
+}
+
+// A failed expectation is named on stderr (metric, value, bound), also with --quiet; numbers in
+// shortest round-trip form.
+TEST(CliMessages, FailedExpectationIsNamedEvenWhenQuiet) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "o";
+  const CliResult r = runSim({kHover.string(), "--out", out.string(), "--quiet", "--set", "duration=0.5", "--set",
+                              "expect.final_pz.min=1000.5", "--set", "expect.max_speed.max=1e3"},
+                             tmp);
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_TRUE(contains(r.output, "expectation failed: final_pz = ")) << r.output;
+  EXPECT_TRUE(contains(r.output, "min 1000.5")) << r.output;
+  EXPECT_FALSE(contains(r.output, "1000.500000")) << r.output;
+  EXPECT_FALSE(contains(r.output, "max_speed")) << "a passed expectation was reported: " << r.output;
+  const double final_pz = readJson(out / "summary.json").at("metrics").at("final_pz").get<double>();
+  EXPECT_TRUE(contains(r.output, fmt::format("final_pz = {} ", final_pz))) << r.output;
+}
+
+TEST(CliMessages, ValidateEchoesValuesInShortestForm) {
+  TempDir tmp;
+  const CliResult r = runSim({"validate", kHover.string(), "--set", "vehicle.mass=3.1234567"}, tmp);
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "vehicle mass 3.1234567 kg")) << r.output;
+}
+
+// Options before the scenario work for run and validate alike.
+TEST(CliOptions, OptionsBeforeTheScenario) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "o";
+  const CliResult r = runSim(
+      {"--set", "duration=0.2", kHover.string(), "--out", out.string(), "--quiet", "--set", "output.log_rate=50"}, tmp);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json j = readJson(out / "summary.json");
+  EXPECT_EQ(j.at("duration"), 0.2);
+  EXPECT_EQ(j.at("csv_rows"), 11);
+  const CliResult v = runSim({"validate", "--set", "duration=2", kHover.string(), "--set", "seed=3"}, tmp);
+  EXPECT_EQ(v.code, 0) << v.output;
+  EXPECT_TRUE(contains(v.output, "2 s")) << v.output;
+  const CliResult eq = runSim({"--out=" + out.string(), "--set=duration=0.1", "--quiet", kHover.string()}, tmp);
+  EXPECT_EQ(eq.code, 0) << eq.output;
+  EXPECT_EQ(readJson(out / "summary.json").at("duration"), 0.1);
+}
+
+// An option never takes the next option as its value.
+TEST(CliOptions, OptionIsNotTakenAsAValue) {
+  TempDir tmp;
+  const std::string cd = "cd " + shellQuote(tmp.path().string()) + " && " + shellQuote(kExe) + " ";
+  const std::string log = " >" + shellQuote((tmp.path() / "log").string()) + " 2>&1";
+  EXPECT_EQ(runBash(cd + "--out --quiet " + shellQuote(kHover.string()) + log), 2) << readFile(tmp.path() / "log");
+  EXPECT_TRUE(contains(readFile(tmp.path() / "log"), "--out")) << readFile(tmp.path() / "log");
+  EXPECT_FALSE(fs::exists(tmp.path() / "--quiet")) << "--quiet was taken as the output directory";
+  EXPECT_EQ(runBash(cd + shellQuote(kHover.string()) + " --set --quiet" + log), 2) << readFile(tmp.path() / "log");
+  EXPECT_EQ(runBash(cd + shellQuote(kHover.string()) + " --out" + log), 2) << readFile(tmp.path() / "log");
+  EXPECT_EQ(runBash(cd + "validate --set --quiet " + shellQuote(kHover.string()) + log), 2)
+      << readFile(tmp.path() / "log");
+}
+
+TEST(CliHelp, HelpStatesQuietAndEveryExitCode) {
+  TempDir tmp;
+  const CliResult r = runSim({"--help"}, tmp);
+  EXPECT_EQ(r.code, 0) << r.output;
+  for (const char* s : {"--quiet", "expectation", "in use", "129", "130", "131", "143", "internal error"}) {
+    EXPECT_TRUE(contains(r.output, s)) << "--help does not mention '" << s << "':\n" << r.output;
+  }
 }

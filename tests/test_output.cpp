@@ -17,7 +17,11 @@
 
 #include <fmt/format.h>
 
+#include <nlohmann/json.hpp>
+
 #include "morpheus/output.hpp"
+#include "morpheus/scenario.hpp"
+#include "morpheus/simulation.hpp"
 
 using namespace morpheus;
 namespace fs = std::filesystem;
@@ -294,4 +298,23 @@ TEST(FormatShortest, SameTextAsFmtForEveryKindOfDouble) {
     check(x);
   }
   EXPECT_EQ(mismatches, 0) << "of " << n << "; first: " << first;
+}
+
+// Strings that are not UTF-8 (a scenario path, or text the loader let through) never make the
+// summary writer throw: the bytes are replaced by U+FFFD and the summary is written.
+TEST(Summary, NonUtf8StringsAreReplacedNotThrown) {
+  TempDir tmp;
+  Scenario s = loadScenario(std::string(MORPHEUS_SOURCE_DIR) + "/scenarios/open_loop_hover.yaml", {"duration=0.05"});
+  s.description = "caf\xe9 \xff\xfe";
+  s.file = "/tmp/sc\xe9nario.yaml";
+  RunOptions opt;
+  opt.out_dir = tmp.path.string();
+  RunResult r;
+  ASSERT_NO_THROW(r = runScenario(s, opt));
+  EXPECT_EQ(r.exit_code, 0);
+  const std::string text = readAll(tmp.path / "summary.json");
+  const nlohmann::json j = nlohmann::json::parse(text);  // valid UTF-8 JSON
+  EXPECT_EQ(j.at("description"), "caf\xef\xbf\xbd \xef\xbf\xbd\xef\xbf\xbd");
+  EXPECT_EQ(j.at("scenario_file"), "/tmp/sc\xef\xbf\xbdnario.yaml");
+  EXPECT_EQ(j.at("status"), "ok");
 }

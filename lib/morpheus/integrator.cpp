@@ -102,8 +102,17 @@ struct Integrator::Cvode {
     }
   }
 
+  const volatile std::sig_atomic_t* stop = nullptr;  // Integrator::setStopFlag
+  bool stopped = false;                                // the RHS refused to go on (stop set)
+
   static int rhsFn(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
-    static_cast<Cvode*>(user_data)->eval(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    auto* self = static_cast<Cvode*>(user_data);
+    // A stop request: an unrecoverable RHS failure makes CVode return at once.
+    if (self->stop && *self->stop) {
+      self->stopped = true;
+      return -1;
+    }
+    self->eval(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
     return 0;
   }
 
@@ -161,8 +170,14 @@ struct Integrator::Erk {
     if (y) N_VDestroy(y);
     if (ctx) SUNContext_Free(&ctx);
   }
+  const volatile std::sig_atomic_t* stop = nullptr;  // Integrator::setStopFlag
+  bool stopped = false;
   static int rhsFn(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
     auto* self = static_cast<Erk*>(user_data);
+    if (self->stop && *self->stop) {  // a stop request: ERKStepEvolve returns at once
+      self->stopped = true;
+      return -1;
+    }
     if (self->reduced) {
       reducedRhs(*self->model, self->flow, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
     } else {
@@ -256,12 +271,18 @@ Integrator::Integrator(const Model& model, const IntegratorConfig& config) : mod
 
 Integrator::~Integrator() = default;
 
+void Integrator::setStopFlag(const volatile std::sig_atomic_t* flag) {
+  if (cvode_) cvode_->stop = flag;
+  if (erk_) erk_->stop = flag;
+}
+
 bool Integrator::keepsHistoryAcrossInputChanges() const {
   return cvode_ && cvode_->reduced && config_.continue_history;
 }
 
 bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, StateVector& x) {
   ++stats_.ticks;
+  stopped_ = false;
   if (config_.method == IntegratorMethod::kRk4) {
     const int n = config_.substeps;
     const double h = (t1 - t0) / n;
@@ -355,6 +376,12 @@ bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, State
   c.base = now;
   if (flag < 0) {
     c.initialized = false;
+    if (c.stopped) {
+      c.stopped = false;
+      stopped_ = true;
+      error_ = "stopped";
+      return false;
+    }
     char* name = CVodeGetReturnFlagName(flag);  // malloc'd by SUNDIALS
     error_ = std::string("CVODE failed: ") + (name ? name : "?") + ": " + c.last_error;
     std::free(name);
@@ -397,6 +424,12 @@ bool Integrator::advanceErk(double t0, double t1, const ActuatorCommand& cmd, St
   sunrealtype h = 0.0;
   // The step the integrator would take next (the last one may have been cut by the stop time).
   if (flag >= 0 && ERKStepGetCurrentStep(e.mem, &h) == ARK_SUCCESS && h > 0.0) e.h_next = h;
+  if (flag < 0 && e.stopped) {
+    e.stopped = false;
+    stopped_ = true;
+    error_ = "stopped";
+    return false;
+  }
   if (flag < 0) {
     error_ = std::string("ARKODE ERKStep failed (flag ") + std::to_string(flag) + "): " + e.last_error;
     return false;

@@ -12,6 +12,7 @@
 // it at every tick costs little; each tick starts with the step size the last one ended with.
 #pragma once
 
+#include <csignal>
 #include <memory>
 #include <string>
 
@@ -79,6 +80,13 @@ class Integrator {
   // then describes it (CVODE's flag name and message).
   bool advance(double t0, double t1, const ActuatorCommand& cmd, StateVector& x);
 
+  // A flag set asynchronously (a signal handler) to stop: CVODE and ARKODE then return from
+  // inside the tick at their next right-hand-side evaluation (a volatile load per evaluation),
+  // advance() returns false with stopped() true and x as it was at t0. RK4 ticks are short
+  // (at most 1e5 steps) and stop at the next tick.
+  void setStopFlag(const volatile std::sig_atomic_t* flag);
+  bool stopped() const { return stopped_; }  // the last advance() was cut short by the stop flag
+
   const IntegratorStats& stats() const { return stats_; }
   const std::string& error() const { return error_; }
   const IntegratorConfig& config() const { return config_; }
@@ -95,6 +103,7 @@ class Integrator {
   IntegratorConfig config_;
   IntegratorStats stats_;
   std::string error_;
+  bool stopped_ = false;
   std::unique_ptr<Cvode> cvode_;
   std::unique_ptr<Erk> erk_;
 };

@@ -10,7 +10,11 @@
 #include <cstring>
 #include <stdexcept>
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
+
+#include <ctime>
 
 namespace morpheus {
 
@@ -302,12 +306,19 @@ void CsvWriter::writerLoop() {
 
 bool CsvWriter::flushBuffer() {
   if (buffer_.empty()) return true;
-  const bool ok = std::fwrite(buffer_.data(), 1, buffer_.size(), file_) == buffer_.size();
+  const std::size_t written = std::fwrite(buffer_.data(), 1, buffer_.size(), file_);
+  bytes_ += static_cast<long>(written);
+  const bool ok = written == buffer_.size();
   buffer_.clear();
   return ok;
 }
 
 void CsvWriter::finish() {
+  close();
+  commit();
+}
+
+void CsvWriter::close() {
   if (!file_) return;
   stopWriter();
   if (failed_.load()) throwWriteError();
@@ -319,6 +330,12 @@ void CsvWriter::finish() {
   const bool closed = std::fclose(file_) == 0;
   file_ = nullptr;
   if (!flushed || !closed) throw OutputError(sysError("write failed", partial_path_));
+  closed_ = true;
+}
+
+void CsvWriter::commit() {
+  if (!closed_) return;
+  closed_ = false;
   // A previous run's file goes first: renaming over it makes ext4 write the new file out at once
   // (auto_da_alloc, its safeguard for replace-by-rename against power loss; ~1.5 ms per run
   // here). The price: for a moment there is no trajectory.csv, and after a power loss soon after
@@ -331,20 +348,93 @@ void CsvWriter::finish() {
 }
 
 void writeFileAtomic(const std::string& path, const std::string& content) {
+  writePartialFile(path, content);
+  commitFile(path);
+}
+
+void writePartialFile(const std::string& path, const std::string& content) {
   const std::string tmp = path + ".partial";
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw OutputError(sysError("cannot create file", tmp));
   const bool wrote = std::fwrite(content.data(), 1, content.size(), f) == content.size();
+  const int write_errno = errno;
   const bool flushed = std::fflush(f) == 0;
   const bool closed = std::fclose(f) == 0;
   if (!wrote || !flushed || !closed) {
+    if (!wrote) errno = write_errno;
+    const std::string message = sysError("write failed", tmp);
     std::remove(tmp.c_str());
-    throw OutputError(sysError("write failed", tmp));
+    throw OutputError(message);
   }
+}
+
+void commitFile(const std::string& path) {
+  const std::string tmp = path + ".partial";
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string message = sysError("cannot rename to " + path, tmp);
     std::remove(tmp.c_str());
-    throw OutputError(sysError("cannot rename to " + path, tmp));
+    throw OutputError(message);
   }
+}
+
+void removeRunFiles(const std::string& dir) {
+  for (const char* name : kRunFiles) {
+    for (const std::string& path : {dir + "/" + name, dir + "/" + name + ".partial"}) {
+      // unlink, not remove: never a directory (a later write then fails with a clear message)
+      if (::unlink(path.c_str()) != 0 && errno != ENOENT && errno != EISDIR) {
+        throw OutputError(sysError("cannot remove an earlier run's file", path));
+      }
+    }
+  }
+}
+
+namespace {
+// "pid 123 on host NAME since 2026-12-16T17:48:31Z"
+std::string holderText() {
+  char host[256] = "?";
+  if (::gethostname(host, sizeof host - 1) != 0) std::strcpy(host, "?");
+  host[sizeof host - 1] = '\0';
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  char when[32] = "?";
+  if (::gmtime_r(&now, &utc)) std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return fmt::format("pid {} on host {} since {}", ::getpid(), host, when);
+}
+
+std::string readHolder(int fd) {
+  char text[512];
+  const ssize_t n = ::pread(fd, text, sizeof text - 1, 0);
+  std::string s(text, n > 0 ? static_cast<std::size_t>(n) : 0);
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  return s.empty() ? "a run that is just starting" : s;
+}
+}  // namespace
+
+DirectoryLock::DirectoryLock(const std::string& dir) {
+  const std::string path = dir + "/" + kFileName;
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+  if (fd_ < 0) throw OutputError(sysError("cannot create the lock file", path));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    const std::string holder = err == EWOULDBLOCK ? readHolder(fd_) : "";
+    ::close(fd_);
+    fd_ = -1;
+    if (err != EWOULDBLOCK) {
+      errno = err;
+      throw OutputError(sysError("cannot lock", path));
+    }
+    throw DirectoryInUse(dir + ": output directory in use by another run (" + holder +
+                         "); wait for it to end or choose another directory with --out");
+  }
+  // Who holds it, for the message of a run turned away. Best effort: the lock is what counts.
+  const std::string text = holderText() + "\n";
+  if (::ftruncate(fd_, 0) == 0) {
+    [[maybe_unused]] const ssize_t n = ::pwrite(fd_, text.data(), text.size(), 0);
+  }
+}
+
+DirectoryLock::~DirectoryLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the lock
 }
 
 }  // namespace morpheus

@@ -43,9 +43,14 @@ class CsvWriter {
   std::size_t numColumns() const { return columns_.size(); }
   // values must hold numColumns() entries.
   void row(const double* values);
-  // Flush, close and rename to the final name.
+  // Flush, close and rename to the final name: close() then commit().
   void finish();
+  // Flush and close, leaving NAME.partial complete (rows() and bytes() are then final).
+  void close();
+  // Rename the closed NAME.partial to NAME.
+  void commit();
   long rows() const { return rows_; }
+  long bytes() const { return bytes_; }  // written to the file so far (all of it after close())
 
  private:
   void formatRow(const double* values);  // into buffer_, flushing it when full
@@ -76,6 +81,8 @@ class CsvWriter {
   std::array<RowSlot, kSlots> slots_{};
   std::uint32_t row_stamp_ = 0;
   long rows_ = 0;
+  long bytes_ = 0;  // written by flushBuffer (the writer thread's, once started; read after the join)
+  bool closed_ = false;
   // Background mode: a single-producer single-consumer ring of rows.
   bool background_ = false;
   std::vector<double> ring_;
@@ -95,7 +102,44 @@ class CsvWriter {
 // fixed-size blocks).
 char* formatShortest(double v, char* p);
 
-// Write `content` to `path` atomically (temporary file + rename).
+// Write `content` to `path` atomically (temporary file + rename): writePartialFile, then
+// commitFile.
 void writeFileAtomic(const std::string& path, const std::string& content);
+// Write `content` to `path`.partial (removed again if the write fails).
+void writePartialFile(const std::string& path, const std::string& content);
+// Rename `path`.partial to `path`.
+void commitFile(const std::string& path);
+
+// The files a run writes into its output directory, and their .partial forms.
+inline constexpr const char* kRunFiles[] = {"trajectory.csv", "summary.json"};
+// Remove what an earlier run left in `dir` (its files and stale .partial files), so that a run
+// that fails to write leaves nothing that looks finished. Throws OutputError if one of them
+// exists and cannot be removed.
+void removeRunFiles(const std::string& dir);
+
+// The output directory is in use by another run (DirectoryLock).
+class DirectoryInUse : public OutputError {
+ public:
+  using OutputError::OutputError;
+};
+
+// An output directory claimed for one run: an advisory lock (flock, exclusive, non-blocking) on
+// DIR/.morpheus.lock, held while this object lives; the kernel releases it when the process ends
+// in any way (no stale lock after a crash or SIGKILL). The file holds the holder's pid, host and
+// start time for the message of a run turned away; it stays in the directory (deleting it would
+// let two runs lock two different files of the same name).
+class DirectoryLock {
+ public:
+  static constexpr const char* kFileName = ".morpheus.lock";
+  // Claim `dir` (which must exist). Throws DirectoryInUse naming dir and the holder, or
+  // OutputError if the lock file cannot be created.
+  explicit DirectoryLock(const std::string& dir);
+  ~DirectoryLock();
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
 
 }  // namespace morpheus

@@ -10,7 +10,9 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include <pthread.h>
 #include <sched.h>
+#include <signal.h>
 
 #include "morpheus/output.hpp"
 
@@ -225,60 +227,228 @@ int fillRow(const Simulation& sim, double* row) {
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+// The progress line on stderr: at most every 0.5 s, from 1 s of wall time on.
+class Progress {
+ public:
+  using Clock = std::chrono::steady_clock;
+  Progress(const Scenario& s, bool enabled, Clock::time_point start)
+      : s_(s), enabled_(enabled), start_(start), last_(start) {}
+  ~Progress() {
+    if (shown_) std::fputc('\n', stderr);
+  }
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+  void update(long k, const Simulation& sim) {
+    if (!enabled_ || (k & 255) != 0) return;
+    const auto now = Clock::now();
+    if (now - last_ <= std::chrono::milliseconds(500) || now - start_ <= std::chrono::seconds(1)) return;
+    last_ = now;
+    shown_ = true;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    // Simulated times in shortest form; the share and the rate rounded (they change as it runs).
+    const std::string line = fmt::format("\r{}: t = {} / {} s ({:3.0f} %), {:.0f}x real time   ", s_.name, sim.time(),
+                                         s_.duration, 100.0 * sim.time() / s_.duration, sim.time() / elapsed);
+    std::fputs(line.c_str(), stderr);
+  }
+
+ private:
+  const Scenario& s_;
+  bool enabled_;
+  Clock::time_point start_, last_;
+  bool shown_ = false;
+};
+
+struct LoopOutcome {
+  bool failed = false;  // a numerical failure (sim.failure() says which)
+  int stopped_by = 0;   // the signal that stopped the run, or 0
+};
+
+int stopRequest(const RunOptions& opt) { return opt.stop_signal ? static_cast<int>(*opt.stop_signal) : 0; }
+
+// The ticks. A row is logged at every log sample and at the last tick the run reaches (the
+// duration's end, or where a stop request found it), once.
+LoopOutcome runTicks(const Scenario& s, const RunOptions& opt, Simulation& sim, CsvWriter* csv, Metrics& metrics,
+                     Progress& progress) {
+  const long n_ticks = s.numTicks();
+  const long every = s.ticksPerLog();
+  std::array<double, kMaxColumns> row{};
+  auto logRow = [&] {
+    fillRow(sim, row.data());
+    csv->row(row.data());
+  };
+  LoopOutcome out;
+  for (long k = 0;; ++k) {
+    if (!sim.prepareTick()) {
+      out.failed = true;
+      break;
+    }
+    if (sim.closedLoop()) metrics.updateClosedLoop(sim);
+    out.stopped_by = stopRequest(opt);
+    const bool last = k == n_ticks || out.stopped_by != 0;
+    if (csv && (k % every == 0 || last)) logRow();
+    if (last) break;
+    if (!sim.integrateTick()) {
+      if (!sim.integrator().stopped()) {
+        out.failed = true;
+        break;
+      }
+      // Stopped inside the tick: the state is still tick k's, which gets its row.
+      out.stopped_by = stopRequest(opt);
+      if (csv && k % every != 0) logRow();
+      break;
+    }
+    metrics.update(sim.state());
+    progress.update(k, sim);
+  }
+  return out;
+}
+
+std::string failureMessage(const Simulation& sim) {
+  const StateVector& x = sim.state();
+  std::string st;
+  for (int k = 0; k < idx::kSize; ++k) st += fmt::format("{}{}", k ? ", " : "", x[k]);
+  const ActuatorCommand& u = sim.command();
+  return fmt::format(
+      "simulation failed at t = {} s (tick {}), check '{}': {}\n  state [p_W, v_W, q_WB, w_B, alpha, beta, alpha rate, beta "
+      "rate, omega] = [{}]\n  last command: alpha = [{}, {}, {}, {}] rad, beta = [{}, {}, {}, {}] rad, "
+      "omega = [{}, {}, {}, {}, {}, {}, {}, {}] rad/s",
+      sim.time(), sim.tick(), sim.failureCheck(), sim.failure(), st, u.alpha[0], u.alpha[1], u.alpha[2], u.alpha[3],
+      u.beta[0], u.beta[1], u.beta[2], u.beta[3], u.omega[0], u.omega[1], u.omega[2], u.omega[3], u.omega[4], u.omega[5],
+      u.omega[6], u.omega[7]);
+}
+
+nlohmann::json vehicleJson(const Scenario& s) {
+  nlohmann::json v = {{"name", s.vehicle.name}, {"mass", s.vehicle.mass}, {"max_arm_thrust", s.vehicle.maxArmThrust()}};
+  nlohmann::json J = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) J.push_back({s.vehicle.inertia(r, 0), s.vehicle.inertia(r, 1), s.vehicle.inertia(r, 2)});
+  v["inertia"] = J;
+  nlohmann::json arms = nlohmann::json::array();
+  for (const auto& p : s.vehicle.arm_positions) arms.push_back(vec(p));
+  v["arm_positions"] = arms;
+  return v;
+}
+
+nlohmann::json integratorJson(const Scenario& s, const IntegratorStats& st) {
+  return {{"method", methodName(s.integrator.method)},
+          {"rtol", s.integrator.rtol},
+          {"atol", s.integrator.atol},
+          {"max_step", s.integrator.max_step},
+          {"substeps", s.integrator.substeps},
+          {"continue_history", s.integrator.continue_history},
+          {"reuse_initial_step", s.integrator.reuse_initial_step},
+          {"exact_actuators", st.exact_actuators},
+          {"max_order", s.integrator.max_order},
+          {"ticks", st.ticks},
+          {"restarts", st.restarts},
+          {"steps", st.steps},
+          {"rhs_evals", st.rhs_evals},
+          {"rhs_evals_per_tick", st.ticks ? double(st.rhs_evals) / double(st.ticks) : 0.0},
+          {"error_test_failures", st.error_test_failures},
+          {"nonlinear_failures", st.nonlinear_failures},
+          {"jacobian_evals", st.jacobian_evals}};
+}
+
+std::map<std::string, double> metricValues(const Simulation& sim, const Metrics& m) {
+  const StateVector& x = sim.state();
+  std::map<std::string, double> values = {{"max_speed", m.max_speed}, {"max_rate", m.max_rate},
+                                          {"final_px", x[idx::kP]},   {"final_py", x[idx::kP + 1]},
+                                          {"final_pz", x[idx::kP + 2]}, {"min_pz", m.min_pz},
+                                          {"max_pz", m.max_pz}};
+  if (sim.closedLoop()) {
+    values["max_psi"] = m.max_psi;
+    values["max_theta"] = m.max_theta;
+    values["max_ep"] = m.max_ep;
+    values["rms_ep"] = m.ticks ? std::sqrt(m.sum_ep2 / double(m.ticks)) : 0.0;
+    values["final_ep"] = sim.errors().e_p.norm();
+    values["final_psi"] = sim.errors().psi;
+    values["final_theta"] = sim.errors().theta;
+    values["max_residual"] = m.max_residual;
+    values["saturated_fraction"] = m.ticks ? double(m.saturated) / double(m.ticks) : 0.0;
+  }
+  return values;
+}
+
+void addControllerJson(const Scenario& s, const Simulation& sim, nlohmann::json& j) {
+  if (!sim.closedLoop()) {
+    j["controller"] = {{"type", "open_loop"}};
+    return;
+  }
+  j["controller"] = {{"type", "geometric"},
+                     {"kp", {s.gains.kp.x(), s.gains.kp.y(), s.gains.kp.z()}},
+                     {"kv", {s.gains.kv.x(), s.gains.kv.y(), s.gains.kv.z()}},
+                     {"kR", {s.gains.kR.x(), s.gains.kR.y(), s.gains.kR.z()}},
+                     {"kw", {s.gains.kw.x(), s.gains.kw.y(), s.gains.kw.z()}}};
+  j["allocator"] = {{"closed_form_used", s.allocator.use_closed_form && sim.allocator()->closedFormExact()},
+                    {"max_arm_thrust", sim.allocator()->maxArmThrust()},
+                    {"gimbal_lock_hybrid", s.allocator.gimbal_lock_hybrid},
+                    {"saturation", s.allocator.saturation == SaturationStrategy::kKeepTorque ? "keep_torque"
+                                                                                             : "scale_wrench"}};
+}
+
+// Check the expectations (a run that did not complete passes none); a completed run with a
+// failed one gets exit code 1 and a line per failure in result.failed_expectations.
+nlohmann::json checkExpectations(const Scenario& s, const std::map<std::string, double>& values, bool completed,
+                                 RunResult& result) {
+  nlohmann::json ex = nlohmann::json::array();
+  for (const Expectation& e : s.expect) {
+    const double v = values.at(e.metric);
+    const bool above = e.has_max && !(v <= e.max), below = e.has_min && !(v >= e.min);
+    const bool pass = completed && !above && !below;
+    nlohmann::json o = {{"metric", e.metric}, {"value", v}, {"pass", pass}};
+    if (e.has_max) o["max"] = e.max;
+    if (e.has_min) o["min"] = e.min;
+    ex.push_back(o);
+    if (completed && !pass) {
+      result.failed_expectations.push_back(above ? fmt::format("{} = {} (max {})", e.metric, v, e.max)
+                                                 : fmt::format("{} = {} (min {})", e.metric, v, e.min));
+    }
+  }
+  if (!result.failed_expectations.empty()) result.exit_code = 1;
+  return ex;
+}
+
+// Blocks the stop signals while both output files are renamed, so that a second signal (which
+// ends the process at once) cannot fall between the two renames.
+class StopSignalsBlocked {
+ public:
+  StopSignalsBlocked() {
+    sigset_t set;
+    sigemptyset(&set);
+    for (int sig : kStopSignals) sigaddset(&set, sig);
+    pthread_sigmask(SIG_BLOCK, &set, &old_);
+  }
+  ~StopSignalsBlocked() { pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
+  StopSignalsBlocked(const StopSignalsBlocked&) = delete;
+  StopSignalsBlocked& operator=(const StopSignalsBlocked&) = delete;
+
+ private:
+  sigset_t old_{};
+};
+
 }  // namespace
 
 RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   using Clock = std::chrono::steady_clock;
   const auto wall0 = Clock::now();
+  // From here on, whatever fails, no earlier run's file remains to pose as this run's.
+  removeRunFiles(opt.out_dir);
   RunResult result;
   Simulation sim(s);
-  const long n_ticks = s.numTicks();
-  const long every = s.ticksPerLog();
+  sim.setStopFlag(opt.stop_signal);
 
   std::unique_ptr<CsvWriter> csv;
-  const bool writer_thread = s.output.csv && useWriterThread(s.output, n_ticks / every + 1);
+  const long n_ticks = s.numTicks(), every = s.ticksPerLog();
+  const long rows = n_ticks / every + 1 + (n_ticks % every != 0 ? 1 : 0);  // the samples and the final tick
+  const bool writer_thread = s.output.csv && useWriterThread(s.output, rows);
   if (s.output.csv) csv = std::make_unique<CsvWriter>(opt.out_dir + "/trajectory.csv", csvColumns(s), writer_thread);
-  std::array<double, kMaxColumns> row{};
-
   Metrics metrics;
   metrics.update(sim.state());
-  bool failed = false;
-  auto last_progress = wall0;
-  bool progress_shown = false;
-  int stopped_by = 0;
-  for (long k = 0;; ++k) {
-    if (opt.stop_signal && *opt.stop_signal) {
-      stopped_by = static_cast<int>(*opt.stop_signal);
-      break;
-    }
-    if (!sim.prepareTick()) {
-      failed = true;
-      break;
-    }
-    if (sim.closedLoop()) metrics.updateClosedLoop(sim);
-    if (csv && k % every == 0) {
-      fillRow(sim, row.data());
-      csv->row(row.data());
-    }
-    if (k == n_ticks) break;
-    if (!sim.integrateTick()) {
-      failed = true;
-      break;
-    }
-    metrics.update(sim.state());
-    if (opt.progress && (k & 255) == 0) {
-      const auto now = Clock::now();
-      if (now - last_progress > std::chrono::milliseconds(500) && now - wall0 > std::chrono::seconds(1)) {
-        last_progress = now;
-        progress_shown = true;
-        const double el = std::chrono::duration<double>(now - wall0).count();
-        std::fprintf(stderr, "\r%s: t = %.2f / %.2f s (%3.0f %%), %.0fx real time   ", s.name.c_str(), sim.time(),
-                     s.duration, 100.0 * sim.time() / s.duration, sim.time() / el);
-      }
-    }
+  LoopOutcome outcome;
+  {
+    Progress progress(s, opt.progress, wall0);
+    outcome = runTicks(s, opt, sim, csv.get(), metrics, progress);
   }
-  if (progress_shown) std::fprintf(stderr, "\n");
-  if (csv) csv->finish();  // inside the timed part: a writer thread may still be formatting
+  if (csv) csv->close();  // inside the timed part: a writer thread may still be formatting
   result.wall_time = std::chrono::duration<double>(Clock::now() - wall0).count();
   result.real_time_factor = result.wall_time > 0 ? sim.time() / result.wall_time : 0.0;
   result.stats = sim.integrator().stats();
@@ -289,38 +459,20 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   j["scenario_file"] = s.file;
   j["seed"] = s.seed;
   j["version"] = MORPHEUS_VERSION;
-  j["status"] = failed ? "failed" : stopped_by ? "interrupted" : "ok";
-  j["partial"] = failed || stopped_by != 0;
-  const StateVector& x = sim.state();
-  if (failed) {
+  j["status"] = outcome.failed ? "failed" : outcome.stopped_by ? "interrupted" : "ok";
+  j["partial"] = outcome.failed || outcome.stopped_by != 0;
+  if (outcome.failed) {
     result.exit_code = 3;
-    std::string st;
-    for (int k = 0; k < idx::kSize; ++k) st += fmt::format("{}{}", k ? ", " : "", x[k]);
-    const ActuatorCommand& u = sim.command();
-    result.message = fmt::format(
-        "simulation failed at t = {} s (tick {}), check '{}': {}\n  state [p_W, v_W, q_WB, w_B, alpha, beta, alpha rate, beta "
-        "rate, omega] = [{}]\n  last command: alpha = [{}, {}, {}, {}] rad, beta = [{}, {}, {}, {}] rad, "
-        "omega = [{}, {}, {}, {}, {}, {}, {}, {}] rad/s",
-        sim.time(), sim.tick(), sim.failureCheck(), sim.failure(), st, u.alpha[0], u.alpha[1], u.alpha[2], u.alpha[3], u.beta[0],
-        u.beta[1], u.beta[2], u.beta[3], u.omega[0], u.omega[1], u.omega[2], u.omega[3], u.omega[4], u.omega[5],
-        u.omega[6], u.omega[7]);
+    result.message = failureMessage(sim);
     j["failure"] = {{"time", sim.time()}, {"check", sim.failureCheck()}, {"reason", sim.failure()},
                     {"message", result.message}};
-  } else if (stopped_by) {
-    result.exit_code = 128 + stopped_by;
-    result.message = fmt::format("stopped by signal {} at t = {} s; outputs flushed and marked partial", stopped_by,
-                                 sim.time());
-    j["stopped_by_signal"] = stopped_by;
+  } else if (outcome.stopped_by) {
+    result.exit_code = 128 + outcome.stopped_by;
+    result.message = fmt::format("stopped by signal {} at t = {} s; outputs flushed and marked partial",
+                                 outcome.stopped_by, sim.time());
+    j["stopped_by_signal"] = outcome.stopped_by;
   }
-  j["vehicle"] = {{"name", s.vehicle.name},
-                  {"mass", s.vehicle.mass},
-                  {"max_arm_thrust", s.vehicle.maxArmThrust()}};
-  nlohmann::json J = nlohmann::json::array();
-  for (int r = 0; r < 3; ++r) J.push_back({s.vehicle.inertia(r, 0), s.vehicle.inertia(r, 1), s.vehicle.inertia(r, 2)});
-  j["vehicle"]["inertia"] = J;
-  nlohmann::json arms = nlohmann::json::array();
-  for (const auto& p : s.vehicle.arm_positions) arms.push_back(vec(p));
-  j["vehicle"]["arm_positions"] = arms;
+  j["vehicle"] = vehicleJson(s);
   j["gravity"] = vec(s.gravity_W);
   j["actuators"] = {{"ideal", s.ideal_actuators},
                     {"servo_response", s.vehicle.servo.response == ServoResponse::kFirstOrder ? "first_order"
@@ -330,75 +482,23 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   j["control_rate"] = s.control_rate;
   j["log_rate"] = s.output.log_rate;
   j["csv_rows"] = csv ? csv->rows() : 0;
-  j["csv_writer_thread"] = writer_thread;  // output.writer_thread as resolved for this run
+  j["csv_bytes"] = csv ? csv->bytes() : 0;  // with csv_rows: identifies the trajectory.csv this describes
+  j["csv_writer_thread"] = writer_thread;   // output.writer_thread as resolved for this run
   j["wall_time"] = result.wall_time;
   j["real_time_factor"] = result.real_time_factor;
-  const IntegratorStats& st = result.stats;
-  j["integrator"] = {{"method", methodName(s.integrator.method)},
-                     {"rtol", s.integrator.rtol},
-                     {"atol", s.integrator.atol},
-                     {"max_step", s.integrator.max_step},
-                     {"substeps", s.integrator.substeps},
-                     {"continue_history", s.integrator.continue_history},
-                     {"reuse_initial_step", s.integrator.reuse_initial_step},
-                     {"exact_actuators", st.exact_actuators},
-                     {"max_order", s.integrator.max_order},
-                     {"ticks", st.ticks},
-                     {"restarts", st.restarts},
-                     {"steps", st.steps},
-                     {"rhs_evals", st.rhs_evals},
-                     {"rhs_evals_per_tick", st.ticks ? double(st.rhs_evals) / double(st.ticks) : 0.0},
-                     {"error_test_failures", st.error_test_failures},
-                     {"nonlinear_failures", st.nonlinear_failures},
-                     {"jacobian_evals", st.jacobian_evals}};
-  std::map<std::string, double> values = {{"max_speed", metrics.max_speed},
-                                                {"max_rate", metrics.max_rate},
-                                                {"final_px", x[idx::kP]},
-                                                {"final_py", x[idx::kP + 1]},
-                                                {"final_pz", x[idx::kP + 2]},
-                                                {"min_pz", metrics.min_pz},
-                                                {"max_pz", metrics.max_pz}};
-  if (sim.closedLoop()) {
-    values["max_psi"] = metrics.max_psi;
-    values["max_theta"] = metrics.max_theta;
-    values["max_ep"] = metrics.max_ep;
-    values["rms_ep"] = metrics.ticks ? std::sqrt(metrics.sum_ep2 / double(metrics.ticks)) : 0.0;
-    values["final_ep"] = sim.errors().e_p.norm();
-    values["final_psi"] = sim.errors().psi;
-    values["final_theta"] = sim.errors().theta;
-    values["max_residual"] = metrics.max_residual;
-    values["saturated_fraction"] = metrics.ticks ? double(metrics.saturated) / double(metrics.ticks) : 0.0;
-    j["controller"] = {{"type", "geometric"},
-                       {"kp", {s.gains.kp.x(), s.gains.kp.y(), s.gains.kp.z()}},
-                       {"kv", {s.gains.kv.x(), s.gains.kv.y(), s.gains.kv.z()}},
-                       {"kR", {s.gains.kR.x(), s.gains.kR.y(), s.gains.kR.z()}},
-                       {"kw", {s.gains.kw.x(), s.gains.kw.y(), s.gains.kw.z()}}};
-    j["allocator"] = {{"closed_form_used", s.allocator.use_closed_form && sim.allocator()->closedFormExact()},
-                      {"max_arm_thrust", sim.allocator()->maxArmThrust()},
-                      {"gimbal_lock_hybrid", s.allocator.gimbal_lock_hybrid},
-                      {"saturation", s.allocator.saturation == SaturationStrategy::kKeepTorque ? "keep_torque"
-                                                                                               : "scale_wrench"}};
-  } else {
-    j["controller"] = {{"type", "open_loop"}};
-  }
+  j["integrator"] = integratorJson(s, result.stats);
+  addControllerJson(s, sim, j);
+  const std::map<std::string, double> values = metricValues(sim, metrics);
   j["metrics"] = values;
-  nlohmann::json ex = nlohmann::json::array();
-  bool all_pass = true;
-  for (const Expectation& e : s.expect) {
-    const double v = values.at(e.metric);
-    const bool pass = !failed && !stopped_by && (!e.has_max || v <= e.max) && (!e.has_min || v >= e.min);
-    all_pass = all_pass && pass;
-    nlohmann::json o = {{"metric", e.metric}, {"value", v}, {"pass", pass}};
-    if (e.has_max) o["max"] = e.max;
-    if (e.has_min) o["min"] = e.min;
-    ex.push_back(o);
-  }
-  j["expectations"] = ex;
-  if (!failed && !stopped_by && !all_pass) {
-    result.exit_code = 1;
-    j["status"] = "expectation_failed";
-  }
-  writeFileAtomic(opt.out_dir + "/summary.json", j.dump(2) + "\n");
+  j["expectations"] = checkExpectations(s, values, !outcome.failed && !outcome.stopped_by, result);
+  if (result.exit_code == 1) j["status"] = "expectation_failed";
+
+  // Text that is not UTF-8 (a file name, say) is written with U+FFFD in its place, never thrown.
+  const std::string summary = opt.out_dir + "/summary.json";
+  writePartialFile(summary, j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  const StopSignalsBlocked blocked;
+  if (csv) csv->commit();
+  commitFile(summary);
   return result;
 }
 

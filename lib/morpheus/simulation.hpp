@@ -2,10 +2,10 @@
 // logging at output.log_rate, metrics, and the output files.
 #pragma once
 
-#include <string>
-
 #include <csignal>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "morpheus/allocation.hpp"
 #include "morpheus/controller.hpp"
@@ -41,6 +41,9 @@ class Simulation {
   StateVector& state() { return x_; }
   const ActuatorCommand& command() const { return cmd_; }
   const Integrator& integrator() const { return integrator_; }
+  // Stop requests reach into a tick (Integrator::setStopFlag): integrateTick() then returns false
+  // with integrator().stopped() true and the state still that of tick().
+  void setStopFlag(const volatile std::sig_atomic_t* flag) { integrator_.setStopFlag(flag); }
   const std::string& failure() const { return failure_; }
   const char* failureCheck() const { return failure_check_; }
   bool closedLoop() const { return allocator_.has_value(); }
@@ -75,23 +78,31 @@ class Simulation {
 
 StateVector initialState(const Scenario& s);
 
+// The signals that stop a run cleanly (outputs flushed, marked partial, exit 128 + N).
+inline constexpr int kStopSignals[] = {SIGHUP, SIGINT, SIGQUIT, SIGTERM};
+
 struct RunOptions {
   std::string out_dir;    // resolved output directory
   bool progress = false;  // progress line on stderr
-  // Set asynchronously (a signal handler) to stop the run: outputs are flushed and marked partial.
+  // Set asynchronously (a signal handler) to the number of the signal that stops the run, also
+  // inside a tick: outputs are flushed and marked partial.
   const volatile std::sig_atomic_t* stop_signal = nullptr;
 };
 
 struct RunResult {
   int exit_code = 0;       // 0 ok, 1 an expectation failed, 3 simulation failed, 128 + signal if stopped
-  std::string message;     // diagnostic for exit code 3
+  std::string message;     // diagnostic for exit code 3, or how the run was stopped
+  std::vector<std::string> failed_expectations;  // exit code 1: "metric = value (max bound)"
   double wall_time = 0.0;  // s
   double real_time_factor = 0.0;
   IntegratorStats stats;
 };
 
-// Run a loaded scenario and write trajectory.csv and summary.json into options.out_dir
-// (which must exist). Throws OutputError when the files cannot be written.
+// Run a loaded scenario and write trajectory.csv and summary.json into options.out_dir (which
+// must exist; the caller claims it with a DirectoryLock). An earlier run's files there are
+// removed first. Both files are written as .partial and renamed together at the end, so a run
+// that fails to write leaves no finished-looking file. Throws OutputError when the files cannot
+// be written.
 RunResult runScenario(const Scenario& scenario, const RunOptions& options);
 
 // The CSV columns written for a scenario (header order).
