@@ -813,11 +813,20 @@ void expectInterrupted(const fs::path& out, int signal) {
 // minutes later): exit 128 + N, outputs flushed and marked partial, the last row at the last
 // complete tick.
 TEST(CliSignal, StopInsideALongTick) {
-  for (const auto& [name, number] : {std::pair<std::string, int>{"INT", 2}, {"TERM", 15}}) {
-    SCOPED_TRACE(name);
+  struct Case {
+    std::string signal;
+    int number;
+    std::string method;
+  };
+  for (const Case& c : {Case{"INT", 2, "cvode_adams"}, Case{"TERM", 15, "cvode_adams"}, Case{"INT", 2, "arkode_erk"}}) {
+    const std::string& name = c.signal;
+    const int number = c.number;
+    SCOPED_TRACE(name + ", " + c.method);
     TempDir tmp;
     const fs::path out = tmp.path() / "slow";
-    const StopResult r = stopRun(slowTickArgs(out), {name}, 1.0, 10.0, tmp);
+    std::vector<std::string> args = slowTickArgs(out);
+    args.insert(args.end(), {"--set", "integrator.method=" + c.method});
+    const StopResult r = stopRun(args, {name}, 1.0, 10.0, tmp);
     EXPECT_EQ(r.code, 128 + number) << r.output;
     EXPECT_LT(r.seconds, 2.0) << "the stop took effect only after " << r.seconds << " s";
     expectInterrupted(out, number);

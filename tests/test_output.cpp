@@ -3,7 +3,9 @@
 // every value round-trips bitwise, the ring wraps around without losing or reordering rows, and
 // write failures surface as OutputError without leaving a complete-looking file.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -317,4 +319,38 @@ TEST(Summary, NonUtf8StringsAreReplacedNotThrown) {
   EXPECT_EQ(j.at("description"), "caf\xef\xbf\xbd \xef\xbf\xbd\xef\xbf\xbd");
   EXPECT_EQ(j.at("scenario_file"), "/tmp/sc\xef\xbf\xbdnario.yaml");
   EXPECT_EQ(j.at("status"), "ok");
+}
+
+// One DirectoryLock per directory at a time (flock locks belong to the open file, so a second
+// claim conflicts within one process too); the one turned away names the holder; released with
+// its owner.
+TEST(DirectoryLock, SecondClaimIsTurnedAwayUntilTheFirstEnds) {
+  TempDir tmp;
+  const std::string dir = tmp.path.string();
+  {
+    const DirectoryLock first(dir);
+    try {
+      const DirectoryLock second(dir);
+      ADD_FAILURE() << "a second claim on " << dir << " succeeded";
+    } catch (const DirectoryInUse& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(dir + ": output directory in use"), std::string::npos) << what;
+      EXPECT_NE(what.find("pid " + std::to_string(::getpid()) + " on host "), std::string::npos) << what;
+    }
+  }
+  EXPECT_NO_THROW(DirectoryLock again(dir));
+}
+
+// removeRunFiles removes an earlier run's files and their .partial forms, and nothing else.
+TEST(RemoveRunFiles, RemovesOnlyTheRunsFiles) {
+  TempDir tmp;
+  for (const char* f : {"trajectory.csv", "summary.json", "trajectory.csv.partial", "summary.json.partial", "notes.txt",
+                        "other.partial"}) {
+    std::ofstream(tmp.path / f) << "x";
+  }
+  removeRunFiles(tmp.path.string());
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(tmp.path)) left.push_back(e.path().filename().string());
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{"notes.txt", "other.partial"}));
 }
