@@ -94,7 +94,7 @@ void addSetOption(CLI::App& app, std::vector<std::string>& sets) {
 int validateCommand(int argc, char** argv) {
   CLI::App app{"morpheus-sim validate: parse and check a scenario without running it (writes nothing)"};
   app.name("morpheus-sim validate");
-  app.footer("Exit codes: 0 valid, 2 bad input (the message names file:line:column).");
+  app.footer("Exit codes: 0 valid, 2 bad input (the message names file:line:column), 4 internal error.");
   std::string scenario;
   std::vector<std::string> sets;
   app.add_option("scenario", scenario, "Scenario YAML file")->required();
