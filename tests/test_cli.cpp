@@ -768,10 +768,11 @@ struct StopResult {
   std::string output;
 };
 
-// Start morpheus-sim with args in the background, send it the signals after `delay` s and wait;
-// a watchdog kills it with SIGKILL after `bound` s.
-StopResult stopRun(const std::vector<std::string>& args, const std::vector<std::string>& signals, double delay,
-                   double bound, const TempDir& tmp) {
+// Start morpheus-sim with args in the background; once its CSV exists in `out` (its signal
+// handlers are then installed) and `delay` s more have passed, send it the signals and wait; a
+// watchdog kills it with SIGKILL after `bound` s.
+StopResult stopRun(const std::vector<std::string>& args, const fs::path& out, const std::vector<std::string>& signals,
+                   double delay, double bound, const TempDir& tmp) {
   const fs::path t = tmp.path();
   std::string cmd = shellQuote(kExe);
   for (const auto& a : args) cmd += " " + shellQuote(a);
@@ -779,7 +780,8 @@ StopResult stopRun(const std::vector<std::string>& args, const std::vector<std::
   for (const auto& s : signals) kills += "kill -" + s + " $pid; ";
   const std::string res = shellQuote((t / "stop_result").string());
   const std::string script = cmd + " >" + shellQuote((t / "stop_log").string()) + " 2>&1 </dev/null & pid=$!\n" +
-                             "sleep " + std::to_string(delay) + "\n" + kills + "t0=$(date +%s.%N)\n" +
+                             "for i in $(seq 400); do [ -e " + shellQuote((out / "trajectory.csv.partial").string()) +
+                             " ] && break; sleep 0.05; done\n" + "sleep " + std::to_string(delay) + "\n" + kills + "t0=$(date +%s.%N)\n" +
                              "( sleep " + std::to_string(bound) + "; kill -KILL $pid 2>/dev/null ) & dog=$!\n" +
                              "wait $pid; rc=$?; t1=$(date +%s.%N); kill $dog 2>/dev/null; wait $dog 2>/dev/null\n" +
                              "echo $rc $t0 $t1 >" + res;
@@ -826,7 +828,7 @@ TEST(CliSignal, StopInsideALongTick) {
     const fs::path out = tmp.path() / "slow";
     std::vector<std::string> args = slowTickArgs(out);
     args.insert(args.end(), {"--set", "integrator.method=" + c.method});
-    const StopResult r = stopRun(args, {name}, 1.0, 10.0, tmp);
+    const StopResult r = stopRun(args, out, {name}, 0.5, 10.0, tmp);
     EXPECT_EQ(r.code, 128 + number) << r.output;
     EXPECT_LT(r.seconds, 2.0) << "the stop took effect only after " << r.seconds << " s";
     expectInterrupted(out, number);
@@ -838,7 +840,7 @@ TEST(CliSignal, StopInsideALongTick) {
 TEST(CliSignal, SecondInterruptEndsAtOnce) {
   TempDir tmp;
   const fs::path out = tmp.path() / "slow";
-  const StopResult r = stopRun(slowTickArgs(out), {"INT", "INT"}, 1.0, 10.0, tmp);
+  const StopResult r = stopRun(slowTickArgs(out), out, {"INT", "INT"}, 0.5, 10.0, tmp);
   EXPECT_EQ(r.code, 130) << r.output;
   EXPECT_LT(r.seconds, 2.0);
   if (fs::exists(out / "summary.json")) {
@@ -855,7 +857,7 @@ TEST(CliSignal, HangupAndQuitWriteTheSummary) {
     TempDir tmp;
     const fs::path out = tmp.path() / "long";
     const StopResult r = stopRun({kClosedHover.string(), "--out", out.string(), "--quiet", "--set", "duration=36000"},
-                                 {name}, 1.0, 10.0, tmp);
+                                 out, {name}, 0.5, 10.0, tmp);
     EXPECT_EQ(r.code, 128 + number) << r.output;
     expectInterrupted(out, number);
   }
