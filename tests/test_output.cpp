@@ -3,7 +3,9 @@
 // every value round-trips bitwise, the ring wraps around without losing or reordering rows, and
 // write failures surface as OutputError without leaving a complete-looking file.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -17,7 +19,11 @@
 
 #include <fmt/format.h>
 
+#include <nlohmann/json.hpp>
+
 #include "morpheus/output.hpp"
+#include "morpheus/scenario.hpp"
+#include "morpheus/simulation.hpp"
 
 using namespace morpheus;
 namespace fs = std::filesystem;
@@ -294,4 +300,57 @@ TEST(FormatShortest, SameTextAsFmtForEveryKindOfDouble) {
     check(x);
   }
   EXPECT_EQ(mismatches, 0) << "of " << n << "; first: " << first;
+}
+
+// Strings that are not UTF-8 (a scenario path, or text the loader let through) never make the
+// summary writer throw: the bytes are replaced by U+FFFD and the summary is written.
+TEST(Summary, NonUtf8StringsAreReplacedNotThrown) {
+  TempDir tmp;
+  Scenario s = loadScenario(std::string(MORPHEUS_SOURCE_DIR) + "/scenarios/open_loop_hover.yaml", {"duration=0.05"});
+  s.description = "caf\xe9 \xff\xfe";
+  s.file = "/tmp/sc\xe9nario.yaml";
+  RunOptions opt;
+  opt.out_dir = tmp.path.string();
+  RunResult r;
+  ASSERT_NO_THROW(r = runScenario(s, opt));
+  EXPECT_EQ(r.exit_code, 0);
+  const std::string text = readAll(tmp.path / "summary.json");
+  const nlohmann::json j = nlohmann::json::parse(text);  // valid UTF-8 JSON
+  EXPECT_EQ(j.at("description"), "caf\xef\xbf\xbd \xef\xbf\xbd\xef\xbf\xbd");
+  EXPECT_EQ(j.at("scenario_file"), "/tmp/sc\xef\xbf\xbdnario.yaml");
+  EXPECT_EQ(j.at("status"), "ok");
+}
+
+// One DirectoryLock per directory at a time (flock locks belong to the open file, so a second
+// claim conflicts within one process too); the one turned away names the holder; released with
+// its owner.
+TEST(DirectoryLock, SecondClaimIsTurnedAwayUntilTheFirstEnds) {
+  TempDir tmp;
+  const std::string dir = tmp.path.string();
+  {
+    const DirectoryLock first(dir);
+    try {
+      const DirectoryLock second(dir);
+      ADD_FAILURE() << "a second claim on " << dir << " succeeded";
+    } catch (const DirectoryInUse& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(dir + ": output directory in use"), std::string::npos) << what;
+      EXPECT_NE(what.find("pid " + std::to_string(::getpid()) + " on host "), std::string::npos) << what;
+    }
+  }
+  EXPECT_NO_THROW(DirectoryLock again(dir));
+}
+
+// removeRunFiles removes an earlier run's files and their .partial forms, and nothing else.
+TEST(RemoveRunFiles, RemovesOnlyTheRunsFiles) {
+  TempDir tmp;
+  for (const char* f : {"trajectory.csv", "summary.json", "trajectory.csv.partial", "summary.json.partial", "notes.txt",
+                        "other.partial"}) {
+    std::ofstream(tmp.path / f) << "x";
+  }
+  removeRunFiles(tmp.path.string());
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(tmp.path)) left.push_back(e.path().filename().string());
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{"notes.txt", "other.partial"}));
 }
