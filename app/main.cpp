@@ -68,6 +68,7 @@ int runCommand(int argc, char** argv) {
   CLI::App app{"morpheus-sim: rigid-body simulator of the MorphEUS omnidirectional co-axial quadrotor.\n"
                "  morpheus-sim SCENARIO.yaml [--out DIR] [--set PATH=VALUE]... [--quiet]\n"
                "  morpheus-sim validate SCENARIO.yaml [--set PATH=VALUE]...\n"
+               "  morpheus-sim schema   (every scenario and vehicle key: type, range, default, meaning)\n"
                "Exit codes: 0 ok, 1 an expectation failed, 2 bad input, 3 simulation failed."};
   app.name("morpheus-sim");
   app.set_version_flag("--version", std::string("morpheus-sim ") + MORPHEUS_VERSION);
@@ -136,6 +137,11 @@ int runCommand(int argc, char** argv) {
 int main(int argc, char** argv) {
   try {
     if (argc >= 2 && std::string(argv[1]) == "validate") return validateCommand(argc - 1, argv + 1);
+    // `schema`: the scenario and vehicle key tables (the README's schema section is this output).
+    if (argc == 2 && std::string(argv[1]) == "schema") {
+      std::fputs(schemaMarkdown().c_str(), stdout);
+      return kExitOk;
+    }
     if (argc >= 2 && (std::string(argv[1]) == "batch" || std::string(argv[1]) == "envelope")) {
       std::fprintf(stderr, "error: the '%s' command is not part of this version yet (see README)\n", argv[1]);
       return kExitBadInput;

@@ -460,10 +460,12 @@ TEST(CliSet, ErrorInsideAnOverriddenSequenceNamesTheSetArgument) {
 // A log interval longer than the run (or an absurd one) is bad input, not a one-row CSV.
 TEST(CliSet, LogRateBelowOneOverDurationIsRejected) {
   TempDir tmp;
+  // 1e-300 is below the key's range (schema: [1e-9, 1e6] Hz); 0.1 Hz is below 1 / duration.
   for (const char* v : {"output.log_rate=1e-300", "output.log_rate=0.1"}) {
     const CliResult r = runSim({"validate", kHover.string(), "--set", v}, tmp);
     EXPECT_EQ(r.code, 2) << v << ": " << r.output;
-    EXPECT_TRUE(contains(r.output, "log_rate >= 1 / duration")) << r.output;
+    EXPECT_TRUE(contains(r.output, "log_rate >= 1 / duration") || contains(r.output, "expected a number in [1e-9, 1e6] Hz"))
+        << r.output;
   }
 }
 

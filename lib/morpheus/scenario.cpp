@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
+
+#include <fmt/format.h>
 
 #include "morpheus/yaml_reader.hpp"
 
@@ -58,69 +61,230 @@ bool isIndex(const std::string& s) {
   return !s.empty() && s.size() < 6 && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
-void applySet(YAML::Node& root, const std::string& arg, YamlSource& src) {
-  const std::size_t eq = arg.find('=');
-  if (eq == std::string::npos || eq == 0) {
-    throw InputError("command line: --set '" + arg + "': expected PATH=VALUE, e.g. --set controller.rate=500");
+// How often the data of `n` occurs in `tree`: more than once when YAML aliases share it.
+int occurrences(const YAML::Node& tree, const YAML::Node& n, int depth = 0) {
+  if (depth > 64) return 0;  // aliases cannot nest deeper in a scenario; guards a cycle
+  int count = tree.is(n) ? 1 : 0;
+  if (tree.IsMap()) {
+    for (auto it = tree.begin(); it != tree.end(); ++it) count += occurrences(it->second, n, depth + 1);
+  } else if (tree.IsSequence()) {
+    for (auto it = tree.begin(); it != tree.end(); ++it) count += occurrences(*it, n, depth + 1);
   }
-  const std::string path = arg.substr(0, eq);
-  const std::string text = arg.substr(eq + 1);
-  const std::vector<std::string> parts = splitPath(path);
+  return count;
+}
+
+// A new container whose children are new handles on the same data (a shallow copy). yaml-cpp
+// assigns into a node by re-pointing that node object, which an alias shares with its anchor.
+YAML::Node shallowCopy(const YAML::Node& n) {
+  if (n.IsMap()) {
+    YAML::Node c(YAML::NodeType::Map);
+    for (auto it = n.begin(); it != n.end(); ++it) c[it->first] = it->second;
+    return c;
+  }
+  if (n.IsSequence()) {
+    YAML::Node c(YAML::NodeType::Sequence);
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      const YAML::Node& element = *it;
+      YAML::Node handle(YAML::NodeType::Null);
+      handle = element;
+      c.push_back(handle);
+    }
+    return c;
+  }
+  return YAML::Clone(n);
+}
+
+// The schema entry of a dotted path without indices ("vehicle.rotor.inertia"), or nullptr.
+const KeySpec* findSpec(const std::string& spec_path) {
+  const std::string vehicle_prefix = "vehicle.";
+  const bool vehicle = spec_path.rfind(vehicle_prefix, 0) == 0;
+  const std::string path = vehicle ? spec_path.substr(vehicle_prefix.size()) : spec_path;
+  for (const KeySpec& k : vehicle ? vehicleKeys() : scenarioKeys()) {
+    if (k.path == path) return &k;
+  }
+  return nullptr;
+}
+
+// One --set: the path walked through the scenario tree, writing only the nodes it names.
+class SetWriter {
+ public:
+  SetWriter(YAML::Node& root, std::string arg, YamlSource& src, const fs::path& scenario_dir)
+      : root_(root), arg_(std::move(arg)), src_(src), dir_(scenario_dir) {}
+  void apply();
+
+ private:
+  [[noreturn]] void fail(const std::string& message) const {
+    throw InputError("command line: --set '" + escapeInvalidUtf8(arg_) + "': " + message);
+  }
+  void step(const std::string& key, const std::string& next);
+  void place(const std::string& key, const YAML::Node& value);
+  YAML::Node defaultFor(const std::string& spec_path);
+  void assign(const std::string& key, const YAML::Node& value, const std::string& norm);
+  void markCreated() {
+    if (created_.empty()) created_ = norm_;
+  }
+
+  YAML::Node& root_;
+  std::string arg_;
+  YamlSource& src_;
+  fs::path dir_;
+  // The walk: the parent of cur_ (to replace cur_ in), cur_ itself, and their paths.
+  std::vector<YAML::Node> chain_;
+  std::vector<std::string> keys_;
+  std::string norm_, spec_path_, created_;
+};
+
+void SetWriter::apply() {
+  if (firstInvalidUtf8(arg_)) fail("not valid UTF-8; expected UTF-8 text");
+  const std::size_t eq = arg_.find('=');
+  if (eq == std::string::npos || eq == 0) fail("expected PATH=VALUE, e.g. --set controller.rate=500");
+  const std::vector<std::string> parts = splitPath(arg_.substr(0, eq));
   for (const auto& p : parts) {
-    if (p.empty()) throw InputError("command line: --set '" + arg + "': empty component in the key path");
+    if (p.empty()) fail("empty component in the key path");
   }
   YAML::Node value;
   try {
-    value = YAML::Load(text);
+    value = YAML::Load(arg_.substr(eq + 1));
   } catch (const YAML::Exception& e) {
-    throw InputError("command line: --set '" + arg + "': the value is not valid YAML: " + e.msg);
+    fail("the value is not valid YAML: " + e.msg);
   }
-  if (!value.IsDefined() || value.IsNull()) {
-    throw InputError("command line: --set '" + arg + "': empty value");
-  }
+  if (!value.IsDefined() || value.IsNull()) fail("empty value");
   // The vehicle given as a file path becomes {file: PATH} so that its keys can be overridden.
-  if (parts.size() > 1 && parts[0] == "vehicle" && root["vehicle"] && root["vehicle"].IsScalar()) {
+  if (parts[0] == "vehicle" && (parts.size() > 1 || value.IsMap()) && root_["vehicle"] &&
+      root_["vehicle"].IsScalar()) {
     YAML::Node m(YAML::NodeType::Map);
-    m["file"] = root["vehicle"];
-    root["vehicle"] = m;
+    m["file"] = YAML::Clone(root_["vehicle"]);
+    root_.remove("vehicle");
+    root_["vehicle"] = m;
   }
-  std::string norm;  // the path as the readers spell it: a.b[2].c
-  YAML::Node cur = root;
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    const std::string& key = parts[i];
-    const bool last = i + 1 == parts.size();
-    if (cur.IsSequence() && isIndex(key)) {
-      const std::size_t k = std::stoul(key);
-      if (k >= cur.size()) {
-        throw InputError("command line: --set '" + arg + "': index " + key + " is out of range (the sequence " +
-                         norm + " has " + std::to_string(cur.size()) + " entries)");
-      }
-      norm += "[" + key + "]";
-      if (last) {
-        cur[k] = value;
-      } else {
-        YAML::Node next = cur[k];
-        cur.reset(next);
-      }
-      continue;
+  chain_ = {root_};
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) step(parts[i], parts[i + 1]);
+  if (!created_.empty()) src_.overrides[created_] = "--set " + arg_;
+  assign(parts.back(), value, norm_);
+}
+
+// Descend from the current container into `key` (not the last component: assign() writes that).
+void SetWriter::step(const std::string& key, const std::string& next) {
+  YAML::Node cur = chain_.back();
+  const bool index = isIndex(key);
+  if (cur.IsSequence()) {
+    if (!index) fail("'" + norm_ + "' is a sequence: expected an index in [0, " + std::to_string(cur.size()) + ")");
+    if (std::stoul(key) >= cur.size()) {
+      fail("index " + key + " is out of range (the sequence " + norm_ + " has " + std::to_string(cur.size()) +
+           " entries)");
     }
-    if (!cur.IsMap() && !(cur.IsNull() && i > 0)) {
-      throw InputError("command line: --set '" + arg + "': '" + (norm.empty() ? key : norm) +
-                       "' is not a map of keys");
-    }
-    norm = joinPath(norm, key);
-    if (last) {
-      cur[key] = value;
-    } else {
-      if (!cur[key] || cur[key].IsNull()) cur[key] = YAML::Node(YAML::NodeType::Map);
-      YAML::Node next = cur[key];
-      cur.reset(next);
+  } else if (!cur.IsMap()) {
+    fail("'" + norm_ + "' is not a map of keys or a sequence");
+  }
+  norm_ = cur.IsSequence() ? norm_ + "[" + key + "]" : joinPath(norm_, key);
+  if (!cur.IsSequence()) spec_path_ = joinPath(spec_path_, key);
+  YAML::Node child = cur.IsSequence() ? cur[std::stoul(key)] : cur[key];
+  const bool next_index = isIndex(next);
+  if (!child || child.IsNull()) {
+    // Into a value the scenario does not write: its default (a list), or a new map.
+    markCreated();
+    child = next_index ? defaultFor(spec_path_) : YAML::Node(YAML::NodeType::Map);
+  } else if (child.IsScalar() && next_index) {
+    // A gain written as one number: the same value on each of its 3 axes.
+    const KeySpec* spec = findSpec(spec_path_);
+    if (spec == nullptr || spec->kind != KeySpec::Kind::kVector) fail("'" + norm_ + "' is a number, not a sequence");
+    markCreated();
+    YAML::Node seq(YAML::NodeType::Sequence);
+    for (int i = 0; i < 3; ++i) seq.push_back(YAML::Clone(child));
+    child = seq;
+  } else if (occurrences(root_, child) > 1) {
+    child = shallowCopy(child);  // an alias: write into a copy, not into what it shares
+  } else {
+    chain_.push_back(child);
+    keys_.push_back(key);
+    return;
+  }
+  place(key, child);
+  chain_.push_back(cur.IsSequence() ? chain_.back()[std::stoul(key)] : chain_.back()[key]);
+  keys_.push_back(key);
+}
+
+// Put `value` at `key` of the current container, touching no node object that an alias shares.
+void SetWriter::place(const std::string& key, const YAML::Node& value) {
+  YAML::Node cur = chain_.back();
+  if (cur.IsMap()) {
+    cur.remove(key);  // a new entry: the old entry's node object may be an alias's too
+    cur[key] = value;
+    return;
+  }
+  // A sequence: replace it by a copy with new element handles, in its own parent.
+  YAML::Node copy = shallowCopy(cur);
+  copy[std::stoul(key)] = value;
+  chain_.pop_back();
+  const std::string own_key = keys_.back();
+  keys_.pop_back();
+  place(own_key, copy);
+  chain_.push_back(chain_.back().IsSequence() ? chain_.back()[std::stoul(own_key)] : chain_.back()[own_key]);
+  keys_.push_back(own_key);
+}
+
+// Write the last component: a map value merges key by key into an existing map.
+void SetWriter::assign(const std::string& key, const YAML::Node& value, const std::string& norm) {
+  YAML::Node cur = chain_.back();
+  const bool seq = cur.IsSequence();
+  if (seq && (!isIndex(key) || std::stoul(key) >= cur.size())) {
+    fail(!isIndex(key) ? "'" + norm + "' is a sequence: expected an index"
+                       : "index " + key + " is out of range (the sequence " + norm + " has " +
+                             std::to_string(cur.size()) + " entries)");
+  }
+  if (!seq && !cur.IsMap()) fail("'" + norm + "' is not a map of keys or a sequence");
+  const std::string path = seq ? norm + "[" + key + "]" : joinPath(norm, key);
+  const YAML::Node existing = seq ? cur[std::stoul(key)] : cur[key];
+  if (value.IsMap() && existing && existing.IsMap()) {
+    YAML::Node target = occurrences(root_, existing) > 1 ? shallowCopy(existing) : existing;
+    if (!target.is(existing)) place(key, target);
+    chain_.push_back(seq ? chain_.back()[std::stoul(key)] : chain_.back()[key]);
+    keys_.push_back(key);
+    for (auto it = value.begin(); it != value.end(); ++it) assign(it->first.Scalar(), it->second, path);
+    chain_.pop_back();
+    keys_.pop_back();
+    return;
+  }
+  if (existing && occurrences(root_, existing) > 1) {
+    place(key, value);  // an alias: a new node here, the anchor's value unchanged
+  } else if (seq) {
+    cur[std::stoul(key)] = value;
+  } else {
+    cur[key] = value;
+  }
+  src_.overrides[path] = "--set " + arg_;
+}
+
+// The default list at spec_path: the vehicle file's value when the vehicle comes from a file,
+// else the schema's default.
+YAML::Node SetWriter::defaultFor(const std::string& spec_path) {
+  const std::string vehicle_prefix = "vehicle.";
+  if (spec_path.rfind(vehicle_prefix, 0) == 0) {
+    const YAML::Node v = root_["vehicle"];
+    if (v && v.IsMap() && v["file"] && v["file"].IsScalar()) {
+      try {
+        const fs::path rel = v["file"].Scalar();
+        YAML::Node node = loadYamlFile((rel.is_absolute() ? rel : dir_ / rel).string());
+        for (const std::string& part : splitPath(spec_path.substr(vehicle_prefix.size()))) {
+          node = node.IsMap() ? YAML::Node(node[part]) : YAML::Node();
+          if (!node) break;
+        }
+        if (node && node.IsSequence()) return YAML::Clone(node);
+      } catch (const InputError&) {
+        // readVehicle reports the file's problem; here the built-in default stands in.
+      }
     }
   }
-  src.overrides[norm] = "--set " + arg;
+  const KeySpec* spec = findSpec(spec_path);
+  if (spec == nullptr || spec->default_text.empty() || spec->default_text[0] != '[') {
+    fail("'" + norm_ + "' has no default sequence to index into; give its whole value");
+  }
+  return YAML::Load(spec->default_text);
 }
 
 // ---- sections --------------------------------------------------------------------------
+
+const KeySpec& key(const std::string& path) { return keySpec(scenarioKeys(), path); }
 
 void readVehicle(MapReader& top, const fs::path& scenario_dir, Scenario& s) {
   YAML::Node n = top.get("vehicle");
@@ -176,7 +340,7 @@ void readEnvironment(MapReader& top, Scenario& s) {
   YAML::Node n = top.get("environment");
   if (!n) return;
   MapReader r(n, "environment", top.source());
-  r.vec3("gravity", s.gravity_W);
+  r.ranged("gravity", s.gravity_W, key("environment.gravity"));
   r.finish();
 }
 
@@ -204,8 +368,8 @@ void readCommandFields(MapReader& r, const Scenario& s, ActuatorCommand& cmd, bo
     for (int i = 0; i < 4; ++i) {
       if (out[i] < lo || out[i] > hi) {
         failAt(n[i], r.childPath(key) + "[" + std::to_string(i) + "]", src,
-               "angle " + std::to_string(out[i]) + " rad is outside the servo range [" + std::to_string(lo) +
-                   ", " + std::to_string(hi) + "] rad");
+               "angle " + formatNumber(out[i]) + " rad is outside the servo range [" + formatNumber(lo) + ", " +
+                   formatNumber(hi) + "] rad");
       }
     }
   };
@@ -217,25 +381,17 @@ void readCommandFields(MapReader& r, const Scenario& s, ActuatorCommand& cmd, bo
     for (int i = 0; i < w.size(); ++i) {
       if (w[i] < ro.speed_min || w[i] > ro.speed_max) {
         failAt(on[i], r.childPath("omega") + "[" + std::to_string(i) + "]", src,
-               "rotor speed " + std::to_string(w[i]) + " rad/s is outside [speed_min, speed_max] = [" +
-                   std::to_string(ro.speed_min) + ", " + std::to_string(ro.speed_max) + "] rad/s");
+               "rotor speed " + formatNumber(w[i]) + " rad/s is outside [speed_min, speed_max] = [" +
+                   formatNumber(ro.speed_min) + ", " + formatNumber(ro.speed_max) + "] rad/s");
       }
     }
     for (int j = 0; j < 8; ++j) cmd.omega[j] = w.size() == 4 ? w[j / 2] : w[j];
   }
 }
 
-Eigen::Vector3d readGain(const YAML::Node& n, const std::string& path, const YamlSource& src) {
-  Eigen::Vector3d g;
-  if (n.IsScalar()) {
-    g.setConstant(readPositive(n, path, src));
-  } else {
-    g = readVec3(n, path, src);
-    for (int i = 0; i < 3; ++i) {
-      if (!(g[i] > 0.0)) failAt(n[i], path + "[" + std::to_string(i) + "]", src, "expected a gain > 0");
-    }
-  }
-  return g;
+Eigen::Vector3d readGain(const YAML::Node& n, const std::string& path, const YamlSource& src, const KeySpec& spec) {
+  if (n.IsScalar()) return Eigen::Vector3d::Constant(readInRange(n, path, src, spec));
+  return readVectorInRange(n, path, src, 3, spec);
 }
 
 Eigen::Matrix3d readAttitude(MapReader& r) {
@@ -247,7 +403,7 @@ Eigen::Matrix3d readAttitude(MapReader& r) {
     const Eigen::Vector4d q = readVector(qn, r.childPath("quaternion"), src, 4);
     if (std::abs(q.norm() - 1.0) > 1e-6) {
       failAt(qn, r.childPath("quaternion"), src,
-             "expected a unit quaternion [w, x, y, z] (norm within 1e-6 of 1), got norm " + std::to_string(q.norm()));
+             "expected a unit quaternion [w, x, y, z] (norm within 1e-6 of 1), got norm " + formatNumber(q.norm()));
     }
     return Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
   }
@@ -265,10 +421,11 @@ void readGeometric(MapReader& r, Scenario& s) {
   s.mode = Scenario::ControlMode::kGeometric;
   if (YAML::Node g = r.get("gains")) {
     MapReader gr(g, r.childPath("gains"), src);
-    if (YAML::Node n = gr.get("kp")) s.gains.kp = readGain(n, gr.childPath("kp"), src);
-    if (YAML::Node n = gr.get("kv")) s.gains.kv = readGain(n, gr.childPath("kv"), src);
-    if (YAML::Node n = gr.get("kR")) s.gains.kR = readGain(n, gr.childPath("kR"), src);
-    if (YAML::Node n = gr.get("kw")) s.gains.kw = readGain(n, gr.childPath("kw"), src);
+    const std::pair<const char*, Eigen::Vector3d*> gains[] = {
+        {"kp", &s.gains.kp}, {"kv", &s.gains.kv}, {"kR", &s.gains.kR}, {"kw", &s.gains.kw}};
+    for (const auto& [name, value] : gains) {
+      if (YAML::Node n = gr.get(name)) *value = readGain(n, gr.childPath(name), src, key(gr.childPath(name)));
+    }
     gr.finish();
   }
 }
@@ -291,9 +448,9 @@ void readAllocator(MapReader& top, Scenario& s) {
   if (YAML::Node g = r.get("gimbal_lock")) {
     MapReader gr(g, r.childPath("gimbal_lock"), src);
     gr.boolean("hybrid", s.allocator.gimbal_lock_hybrid);
-    gr.positive("blend_start", s.allocator.blend_start);
-    gr.positive("blend_full", s.allocator.blend_full);
-    gr.positive("penalty", s.allocator.lock_penalty);
+    gr.ranged("blend_start", s.allocator.blend_start, key("allocator.gimbal_lock.blend_start"));
+    gr.ranged("blend_full", s.allocator.blend_full, key("allocator.gimbal_lock.blend_full"));
+    gr.ranged("penalty", s.allocator.lock_penalty, key("allocator.gimbal_lock.penalty"));
     gr.finish();
     if (!(s.allocator.blend_start < s.allocator.blend_full) || s.allocator.blend_full > M_PI / 2) {
       failAt(g, gr.path(), src, "expected 0 < blend_start < blend_full <= pi/2 rad");
@@ -345,7 +502,7 @@ void readController(MapReader& top, Scenario& s) {
   YAML::Node n = top.require("controller");
   MapReader r(n, "controller", src);
   const std::string type = readChoice(r.require("type"), r.childPath("type"), src, {"open_loop", "geometric"});
-  r.positive("rate", s.control_rate);
+  r.ranged("rate", s.control_rate, key("controller.rate"));
   if (type == "geometric") {
     readGeometric(r, s);
     for (const char* k : {"interpolation", "schedule"}) {
@@ -397,16 +554,18 @@ void readIntegrator(MapReader& top, Scenario& s) {
                           : name == "arkode_erk" ? IntegratorMethod::kArkodeErk
                                                  : IntegratorMethod::kRk4;
   }
-  r.positive("rtol", s.integrator.rtol);
-  r.positive("atol", s.integrator.atol);
-  r.nonNegative("max_step", s.integrator.max_step);
+  r.ranged("rtol", s.integrator.rtol, key("integrator.rtol"));
+  r.ranged("atol", s.integrator.atol, key("integrator.atol"));
+  r.ranged("max_step", s.integrator.max_step, key("integrator.max_step"));
+  if (s.integrator.max_step > 0.0 && s.integrator.max_step < 1e-9) {  // CVODE divides by it
+    failAt(r.get("max_step"), r.childPath("max_step"), src,
+           "expected 0 or a number in [1e-9, 1e6] s, got " + r.get("max_step").Scalar());
+  }
   r.boolean("continue_history", s.integrator.continue_history);
   r.boolean("reuse_initial_step", s.integrator.reuse_initial_step);
   r.boolean("exact_actuators", s.integrator.exact_actuators);
   if (YAML::Node m = r.get("max_steps")) {
-    const long long v = readInteger(m, r.childPath("max_steps"), src);
-    if (v < 1 || v > 100000000) failAt(m, r.childPath("max_steps"), src, "expected an integer in [1, 1e8]");
-    s.integrator.max_steps = static_cast<long>(v);
+    s.integrator.max_steps = static_cast<long>(readIntegerInRange(m, r.childPath("max_steps"), src, key("integrator.max_steps")));
   }
   if (YAML::Node m = r.get("max_order")) {
     const long long v = readInteger(m, r.childPath("max_order"), src);
@@ -418,12 +577,7 @@ void readIntegrator(MapReader& top, Scenario& s) {
     s.integrator.max_order = static_cast<int>(v);
   }
   if (YAML::Node m = r.get("substeps")) {
-    const long long v = readInteger(m, r.childPath("substeps"), src);
-    if (v < 1 || v > 100000) failAt(m, r.childPath("substeps"), src, "expected an integer in [1, 100000]");
-    s.integrator.substeps = static_cast<int>(v);
-  }
-  if (s.integrator.rtol < 1e-14 || s.integrator.rtol > 1e-1) {
-    failAt(r.get("rtol"), r.childPath("rtol"), src, "expected a relative tolerance in [1e-14, 0.1]");
+    s.integrator.substeps = static_cast<int>(readIntegerInRange(m, r.childPath("substeps"), src, key("integrator.substeps")));
   }
   r.finish();
 }
@@ -434,7 +588,7 @@ void readOutput(MapReader& top, Scenario& s) {
   const YamlSource& src = top.source();
   MapReader r(n, "output", src);
   if (YAML::Node d = r.get("dir")) s.output.dir = readString(d, r.childPath("dir"), src);
-  r.positive("log_rate", s.output.log_rate);
+  r.ranged("log_rate", s.output.log_rate, key("output.log_rate"));
   r.boolean("csv", s.output.csv);
   if (YAML::Node w = r.get("writer_thread")) {
     const std::string path = r.childPath("writer_thread");
@@ -455,10 +609,11 @@ void readLimits(MapReader& top, Scenario& s) {
   YAML::Node n = top.get("limits");
   if (!n) return;
   MapReader r(n, "limits", top.source());
-  r.positive("max_position", s.limits.max_position);
-  r.positive("max_speed", s.limits.max_speed);
-  r.positive("max_rate", s.limits.max_rate);
-  r.positive("max_residual", s.limits.max_residual);
+  const std::pair<const char*, double*> bounds[] = {{"max_position", &s.limits.max_position},
+                                                    {"max_speed", &s.limits.max_speed},
+                                                    {"max_rate", &s.limits.max_rate},
+                                                    {"max_residual", &s.limits.max_residual}};
+  for (const auto& [name, value] : bounds) r.ranged(name, *value, key(r.childPath(name)));
   r.finish();
 }
 
@@ -522,15 +677,184 @@ const std::vector<std::string>& closedLoopMetricNames() {
   return names;
 }
 
+namespace {
+
+std::string gainText(const Eigen::Vector3d& g) {
+  return g.minCoeff() == g.maxCoeff() ? formatNumber(g[0]) : schema::vectorText(g.data(), 3);
+}
+
+KeySpec required(KeySpec k, const char* when = "required") {
+  k.default_text = when;
+  return k;
+}
+
+std::vector<KeySpec> buildScenarioKeys() {
+  using K = KeySpec::Kind;
+  using namespace schema;
+  const Scenario d;
+  const double inf = INFINITY;
+  const std::string metrics =
+      "checked after the run; exit 1 if any fails. Metrics: `max_speed` (m/s), `max_rate` (rad/s, |w_B|), "
+      "`final_px`, `final_py`, `final_pz`, `min_pz`, `max_pz` (m); geometric only, sampled at the control ticks: "
+      "`max_psi`, `final_psi` (Psi, no unit), `max_theta`, `final_theta` (attitude error angle, rad), `max_ep`, "
+      "`rms_ep`, `final_ep` (m), `max_residual` (allocation residual, N and N m), `saturated_fraction` (share of "
+      "ticks)";
+  return {
+      plain(K::kString, "name", "string of `[A-Za-z0-9_.-]`, at most 128", "the file's stem (`scenario` if the stem is not such a name)",
+            "names the output directory `out/<name>`"),
+      plain(K::kString, "description", "string", "\"\"", "recorded in summary.json"),
+      required(number("duration", 1e-6, 1e9, "s", 0.0,
+                      "a whole number of control periods, at most 1e11 ticks")),
+      integer("seed", 0.0, 18446744073709551615.0, 0.0, "recorded in the summary (no randomness in this version)"),
+      plain(K::kMap, "vehicle", "path, or map", "built-in defaults",
+            "a vehicle file, or a map of vehicle-file keys (Vehicle file, below) with an optional `file:` whose "
+            "contents it overrides key by key"),
+      plain(K::kString, "vehicle.file", "path", "",
+            "the vehicle file; a relative path is relative to the scenario file's folder"),
+      plain(K::kBool, "actuators.ideal", "bool", "false",
+            "true: servos and rotors follow their commands instantly at each tick"),
+      plain(K::kMap, "actuators.servo", "map", "the vehicle's",
+            "override the vehicle's `servo.response`, `servo.time_constant`, `servo.natural_frequency`, "
+            "`servo.damping` (ranges as in the vehicle table)"),
+      plain(K::kMap, "actuators.rotor", "map", "the vehicle's", "override the vehicle's `rotor.time_constant`"),
+      vector("environment.gravity", "[3] numbers", -1e3, 1e3, "m/s^2", vectorText(d.gravity_W.data(), 3),
+             "gravitational acceleration in W"),
+      vector("initial_state.position", "[3] numbers", -inf, inf, "m", vectorText(d.initial.p_W.data(), 3), "p_W"),
+      vector("initial_state.velocity", "[3] numbers", -inf, inf, "m/s", vectorText(d.initial.v_W.data(), 3), "v_W"),
+      vector("initial_state.quaternion", "[w, x, y, z]", -inf, inf, "", "[1, 0, 0, 0]",
+             "q_WB, unit norm within 1e-6"),
+      plain(K::kVector, "initial_state.rpy", "[3] numbers, rad", "",
+            "instead of `quaternion`: R_WB = R_z(yaw) R_y(pitch) R_x(roll)"),
+      vector("initial_state.angular_velocity", "[3] numbers", -inf, inf, "rad/s",
+             vectorText(d.initial.w_B.data(), 3), "w_B, in B"),
+      plain(K::kChoice, "controller.type", "`open_loop` or `geometric`", "required",
+            "`open_loop`: actuator commands from `schedule`; `geometric`: the closed loop (Closed loop, below)"),
+      number("controller.rate", 1e-3, 1e6, "Hz", d.control_rate,
+             "control rate; commands are held between ticks (zero-order hold)"),
+      openBelow(vector("controller.gains.kp", "number or [3] numbers", 0.0, 1e9, "N/m", gainText(d.gains.kp),
+                       "geometric: position gain per world axis (diagonal)")),
+      openBelow(vector("controller.gains.kv", "number or [3] numbers", 0.0, 1e9, "N s/m", gainText(d.gains.kv),
+                       "geometric: velocity gain per world axis")),
+      openBelow(vector("controller.gains.kR", "number or [3] numbers", 0.0, 1e9, "N m", gainText(d.gains.kR),
+                       "geometric: attitude gain per body axis")),
+      openBelow(vector("controller.gains.kw", "number or [3] numbers", 0.0, 1e9, "N m s", gainText(d.gains.kw),
+                       "geometric: angular-rate gain per body axis")),
+      plain(K::kChoice, "controller.interpolation", "`step` or `linear`", "step",
+            "open_loop: `step`: a point's command holds until the next point; `linear`: interpolated, sampled at "
+            "every tick"),
+      plain(K::kList, "controller.schedule", "list of points", "required (open_loop)",
+            "`{t, alpha, beta, omega}`; `t` in s from 0, strictly increasing; `alpha`, `beta`: [4] rad per arm, "
+            "within the servo ranges; `omega`: [4] rad/s (both rotors of each arm) or [8] (arm 1 upper, arm 1 "
+            "lower, arm 2 upper, ...), within [speed_min, speed_max]. The first point needs all three; later "
+            "points may omit any, which then holds its previous value. The actuators start at the first point's "
+            "command"),
+      plain(K::kChoice, "trajectory.type", "`setpoints`, `poses` or `constant_rate`", "required (geometric)",
+            "`setpoints`: each pose held from its `t` (steps); `poses`: rest-to-rest quintic between consecutive "
+            "poses (translation, and rotation about the fixed axis of R_0^T R_1), analytic v, a, w, w'; "
+            "`constant_rate`: one pose rotating at `rate`"),
+      plain(K::kList, "trajectory.points", "list", "required (geometric)",
+            "`{t, position: [3] m (W), rpy: [3] rad or quaternion: [w, x, y, z]}` (R_WD); `t` >= 0 s, strictly "
+            "increasing. Before the first `t` and after the last the pose is held"),
+      vector("trajectory.rate", "[3] numbers", -inf, inf, "rad/s", "", "constant_rate only, in the desired frame"),
+      plain(K::kBool, "allocator.closed_form", "bool", d.allocator.use_closed_form ? "true" : "false",
+            "use the paper's closed form where it is exact (symmetric layout, lz = 0); otherwise the pseudo-inverse"),
+      plain(K::kChoice, "allocator.saturation", "`keep_torque` or `scale_wrench`", "keep_torque",
+            "when an arm would exceed 2 c_t speed_max^2: keep the torque and scale the force (if the torque alone "
+            "is infeasible, scale it and drop the force), or scale the whole wrench"),
+      plain(K::kBool, "allocator.gimbal_lock.hybrid", "bool", d.allocator.gimbal_lock_hybrid ? "true" : "false",
+            "near |beta| = pi/2: yaw by differential thrust along y_B and limit the alpha command step"),
+      note(openBelow(number("allocator.gimbal_lock.blend_start", 0.0, M_PI / 2, "rad", d.allocator.blend_start,
+                            "|beta| where the hybrid starts to blend in (70 deg); below blend_full")),
+           "(0, pi/2] rad"),
+      note(openBelow(number("allocator.gimbal_lock.blend_full", 0.0, M_PI / 2, "rad", d.allocator.blend_full,
+                            "|beta| where the hybrid is complete (85 deg)")),
+           "(0, pi/2] rad"),
+      number("allocator.gimbal_lock.penalty", 1.0, 1e8, "", d.allocator.lock_penalty,
+             "weight on a locked arm's x thrust component"),
+      plain(K::kChoice, "integrator.method", "`cvode_adams`, `cvode_bdf`, `arkode_erk` or `rk4`", "cvode_adams",
+            "CVODE Adams with fixed-point iteration; CVODE BDF with Newton and a dense linear solver; ARKODE "
+            "explicit Runge-Kutta (Dormand-Prince 5(4), adaptive, reset at every tick with the step size it had "
+            "reached); fixed-step RK4 (a reference)"),
+      number("integrator.rtol", 1e-14, 0.1, "", d.integrator.rtol,
+             "CVODE and ARKODE relative tolerance; error weight 1 / (rtol |y_i| + atol) per state component (SI "
+             "units). With exact actuators the position's is 1 / (rtol x 1 m + atol), so that the allowed error "
+             "does not grow with the distance from the world origin"),
+      number("integrator.atol", 1e-20, 1.0, "", d.integrator.atol,
+             "absolute tolerance; with exact actuators the total angular momentum's is atol times the smallest "
+             "principal moment of inertia (the same bound on w_B)"),
+      plain(K::kBool, "integrator.exact_actuators", "bool", d.integrator.exact_actuators ? "true" : "false",
+            "CVODE and ARKODE: solve the first-order actuator lags in closed form within each tick and integrate "
+            "only the 13 body states. Ignored (the full 37-state integration) with `actuators.ideal` or "
+            "second-order servos; `rk4` always integrates the full state"),
+      note(number("integrator.max_step", 0.0, 1e6, "s", d.integrator.max_step,
+                  "CVODE maximum internal step; 0: none beyond the tick"),
+           "0, or [1e-9, 1e6] s"),
+      note(integer("integrator.max_order", 0.0, 12.0, d.integrator.max_order,
+                   "CVODE's maximum order; 0: automatic, i.e. 3 for Adams with exact actuators (the solution has a "
+                   "kink at every tick boundary, where higher orders do not pay), CVODE's own default otherwise "
+                   "(12 Adams, 5 BDF). summary.json records the value given (0 for automatic)"),
+           "0, or 1-12 (cvode_bdf: 1-5)"),
+      integer("integrator.max_steps", 1.0, 1e8, static_cast<double>(d.integrator.max_steps),
+              "CVODE internal steps allowed per control tick"),
+      plain(K::kBool, "integrator.continue_history", "bool", d.integrator.continue_history ? "true" : "false",
+            "keep CVODE's history across a tick boundary where nothing jumps: with exact actuators every tick "
+            "whose starting state is the one the last tick left; with the full state, ticks whose held input and "
+            "state did not change. false restarts at every tick"),
+      plain(K::kBool, "integrator.reuse_initial_step", "bool", d.integrator.reuse_initial_step ? "true" : "false",
+            "start each CVODE restart with the first step the previous restart took, instead of CVODE's own "
+            "estimate (the error test still applies)"),
+      integer("integrator.substeps", 1.0, 1e5, d.integrator.substeps, "RK4 steps per control tick"),
+      openBelow(number("limits.max_position", 0.0, inf, "m", d.limits.max_position,
+                       "divergence bound on |p_W| (exit 3)")),
+      openBelow(number("limits.max_speed", 0.0, inf, "m/s", d.limits.max_speed, "divergence bound on |v_W|")),
+      openBelow(number("limits.max_rate", 0.0, inf, "rad/s", d.limits.max_rate, "divergence bound on |w_B|")),
+      [&] {
+        KeySpec k = openBelow(number("limits.max_residual", 0.0, inf, "N and N m", 0.0,
+                                     "closed loop: stop when the allocation residual exceeds it"));
+        k.default_text = "none";
+        return k;
+      }(),
+      number("output.log_rate", 1e-9, 1e6, "Hz", d.output.log_rate,
+             "CSV rows per second; must divide `controller.rate` and be at least 1 / `duration`"),
+      plain(K::kString, "output.dir", "path", "`out/<name>`",
+            "the output directory; a relative path is relative to the working directory (unlike `vehicle`). "
+            "`--out` overrides it"),
+      plain(K::kBool, "output.csv", "bool", d.output.csv ? "true" : "false", "write `trajectory.csv`"),
+      plain(K::kChoice, "output.writer_thread", "`auto`, true or false", "auto",
+            "format CSV rows on a second thread (a bounded ring of 256 rows in between) instead of the "
+            "simulation's. `auto`: the thread when the run logs at least 2000 rows and the process may run on two "
+            "or more CPUs (its affinity mask; a CPU quota such as `docker --cpus=1` is not seen: set false there). "
+            "The file is byte for byte the same either way; summary.json's `csv_writer_thread` says which ran"),
+      plain(K::kMap, "expect.<metric>", "`{max: v}` and/or `{min: v}`, finite numbers", "", metrics),
+  };
+}
+
+}  // namespace
+
+const std::vector<KeySpec>& scenarioKeys() {
+  static const std::vector<KeySpec> keys = buildScenarioKeys();
+  return keys;
+}
+
+std::string schemaMarkdown() {
+  return "Scenario keys:\n\n" + renderKeyTable(scenarioKeys()) +
+         "\nVehicle file keys (also under `vehicle:` in a scenario):\n\n" + renderKeyTable(vehicleKeys());
+}
+
 long Scenario::numTicks() const { return exactRatio(duration, 1.0 / control_rate); }
 long Scenario::ticksPerLog() const { return exactRatio(control_rate, output.log_rate); }
 
 Scenario loadScenario(const std::string& path, const std::vector<std::string>& sets) {
   YamlSource src;
   src.file = path;
+  if (firstInvalidUtf8(path)) {  // summary.json records it, and JSON is UTF-8
+    throw InputError("command line: the scenario file name '" + escapeInvalidUtf8(path) +
+                     "' is not valid UTF-8; rename the file");
+  }
   YAML::Node root = loadYamlFile(path);
   if (!root.IsMap()) failAt(root, "", src, "expected a scenario: a YAML map of sections (name, duration, ...)");
-  for (const auto& arg : sets) applySet(root, arg, src);
+  const fs::path dir = fs::path(path).parent_path();
+  for (const auto& arg : sets) SetWriter(root, arg, src, dir).apply();
 
   Scenario s;
   s.file = path;
@@ -545,13 +869,8 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& s
     if (!validName(s.name)) s.name = "scenario";
   }
   if (YAML::Node n = top.get("description")) s.description = readString(n, "description", src);
-  s.duration = readPositive(top.require("duration"), "duration", src);
-  if (YAML::Node n = top.get("seed")) {
-    const long long v = readInteger(n, "seed", src);
-    if (v < 0) failAt(n, "seed", src, "expected an integer >= 0");
-    s.seed = static_cast<std::uint64_t>(v);
-  }
-  const fs::path dir = fs::path(path).parent_path();
+  s.duration = readInRange(top.require("duration"), "duration", src, key("duration"));
+  if (YAML::Node n = top.get("seed")) s.seed = readUnsigned(n, "seed", src);
   readVehicle(top, dir, s);
   readActuators(top, s);
   validateVehicle(s.vehicle, locate(root["vehicle"] ? root["vehicle"] : root, "vehicle", src));
@@ -568,23 +887,20 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& s
   top.finish();
 
   // Cross-checks of timing.
-  if (s.control_rate > 1e6) {
-    failAt(root["controller"]["rate"], "controller.rate", src, "expected a control rate in (0, 1e6] Hz");
-  }
   if (s.duration * s.control_rate > 1e11) {
     failAt(root["duration"], "duration", src, "the run would take more than 1e11 control ticks");
   }
   if (!isIntegerRatio(s.duration, 1.0 / s.control_rate)) {
     failAt(root["duration"], "duration", src,
            "the duration must be a whole number of control periods (controller.rate = " +
-               std::to_string(s.control_rate) + " Hz)");
+               formatNumber(s.control_rate) + " Hz)");
   }
   if (s.output.log_rate > s.control_rate * (1 + kIntegerTol) || s.output.log_rate * s.duration < 1.0 - kIntegerTol ||
       !isIntegerRatio(s.control_rate, s.output.log_rate)) {
     const YAML::Node out = root["output"];
     const YAML::Node at = out && out.IsMap() && out["log_rate"] ? out["log_rate"] : out ? out : root;
     failAt(at, "output.log_rate", src,
-           "the log rate must divide the control rate (" + std::to_string(s.control_rate) +
+           "the log rate must divide the control rate (" + formatNumber(s.control_rate) +
                " Hz) a whole number of times and give at least one interval within the duration (log_rate >= 1 / "
                "duration)");
   }

@@ -94,6 +94,14 @@ struct Scenario {
 const std::vector<std::string>& openLoopMetricNames();
 const std::vector<std::string>& closedLoopMetricNames();
 
+struct KeySpec;
+// The scenario's keys (README "Scenario schema"): types, the ranges the reader checks, defaults
+// (from Scenario{}), units and meaning. The vehicle's keys are vehicleKeys() (vehicle.hpp).
+const std::vector<KeySpec>& scenarioKeys();
+// Both key tables as markdown, as `morpheus-sim schema` prints them and the README holds them
+// between its schema markers.
+std::string schemaMarkdown();
+
 // Read and validate a scenario. `sets` are "PATH=VALUE" overrides applied to the YAML tree
 // before it is read. Throws InputError (file:line:column) on any problem.
 Scenario loadScenario(const std::string& path, const std::vector<std::string>& sets = {});

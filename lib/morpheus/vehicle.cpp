@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <utility>
 
 #include "morpheus/yaml_reader.hpp"
 
@@ -19,20 +20,85 @@ std::string inertiaProblem(const Eigen::Matrix3d& J) {
   if ((J - J.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale) return "the inertia is not symmetric";
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(J);
   const Eigen::Vector3d& l = es.eigenvalues();
-  if (!(l.minCoeff() > 0.0)) return "the inertia is not positive definite (principal moments " +
-                                     std::to_string(l[0]) + ", " + std::to_string(l[1]) + ", " +
-                                     std::to_string(l[2]) + " kg m^2)";
+  const std::string moments =
+      formatNumber(l[0]) + ", " + formatNumber(l[1]) + ", " + formatNumber(l[2]) + " kg m^2";
+  if (!(l.minCoeff() > 0.0)) return "the inertia is not positive definite (principal moments " + moments + ")";
+  const KeySpec& spec = vehicleKey("inertia");
+  if (l.minCoeff() < spec.lo || l.maxCoeff() > spec.hi) {
+    return "expected principal moments in " + rangeText(spec) + ", got " + moments;
+  }
   const double tol = 1e-12 * l.sum();
   if (l[0] + l[1] < l[2] - tol) {
-    return "the principal moments " + std::to_string(l[0]) + ", " + std::to_string(l[1]) + ", " +
-           std::to_string(l[2]) + " kg m^2 violate the triangle inequality I1 + I2 >= I3";
+    return "the principal moments " + moments + " violate the triangle inequality I1 + I2 >= I3";
   }
   return "";
 }
 
 }  // namespace
 
-void applyRotorModelYaml(MapReader& r, RotorParams& rotor) { r.positive("time_constant", rotor.time_constant); }
+namespace {
+
+KeySpec inertiaKey(const VehicleParams& d) {
+  KeySpec k = schema::plain(KeySpec::Kind::kMatrix, "inertia",
+                            "3x3 row-major [[a, b, c], ...] or diagonal [a, b, c]",
+                            "[" + schema::vectorText(Eigen::Vector3d(d.inertia.row(0)).data(), 3) + ", " +
+                                schema::vectorText(Eigen::Vector3d(d.inertia.row(1)).data(), 3) + ", " +
+                                schema::vectorText(Eigen::Vector3d(d.inertia.row(2)).data(), 3) + "]",
+                            "about the centre of mass, in B: symmetric, positive definite, principal moments "
+                            "within the range and obeying the triangle inequality I1 + I2 >= I3");
+  k.lo = 1e-8;  // the range of the principal moments
+  k.hi = 1e4;
+  k.unit = "kg m^2";
+  return k;
+}
+
+}  // namespace
+
+const std::vector<KeySpec>& vehicleKeys() {
+  using K = KeySpec::Kind;
+  using namespace schema;
+  static const VehicleParams d;
+  static const std::vector<KeySpec> keys = {
+      plain(K::kString, "name", "string", d.name, "recorded in summary.json"),
+      number("mass", 1e-3, 1e4, "kg", d.mass, "total mass"),
+      inertiaKey(d),
+      vector("arm_positions", "4 x [x, y, z] numbers", -10.0, 10.0, "m",
+             "[" + vectorText(d.arm_positions[0].data(), 3) + ", " + vectorText(d.arm_positions[1].data(), 3) +
+                 ", " + vectorText(d.arm_positions[2].data(), 3) + ", " +
+                 vectorText(d.arm_positions[3].data(), 3) + "]",
+             "p_BAi, gimbal centre of arm i = 1..4 in B (any layout; lz allowed)"),
+      number("rotor.thrust_coefficient", 1e-10, 1e-2, "N/(rad/s)^2", d.rotor.thrust_coefficient,
+             "c_t per rotor: thrust c_t W^2"),
+      number("rotor.drag_coefficient", 1e-12, 1e-3, "N m/(rad/s)^2", d.rotor.drag_coefficient,
+             "c_q per rotor: drag torque c_q W^2"),
+      number("rotor.inertia", 1e-9, 1.0, "kg m^2", d.rotor.inertia, "I_r, rotor and motor bell about the spin axis"),
+      number("rotor.speed_min", 0.0, 1e5, "rad/s", d.rotor.speed_min, "below speed_max"),
+      number("rotor.speed_max", 1.0, 1e5, "rad/s", d.rotor.speed_max,
+             "the arm's maximum thrust is 2 c_t speed_max^2 (20 N by default)"),
+      number("rotor.time_constant", 1e-9, 1e3, "s", d.rotor.time_constant, "T_m: first-order lag W' = (W_cmd - W) / T_m"),
+      note(number("servo.alpha_min", -M_PI, M_PI, "rad", d.servo.alpha_min, "alpha range (about y_B), below alpha_max"),
+           "[-pi, pi] rad"),
+      note(number("servo.alpha_max", -M_PI, M_PI, "rad", d.servo.alpha_max, ""), "[-pi, pi] rad"),
+      note(number("servo.beta_min", -M_PI / 2, M_PI / 2, "rad", d.servo.beta_min,
+                  "beta range (about the rotated x axis), below beta_max"),
+           "[-pi/2, pi/2] rad"),
+      note(number("servo.beta_max", -M_PI / 2, M_PI / 2, "rad", d.servo.beta_max, ""), "[-pi/2, pi/2] rad"),
+      number("servo.rate_max", 1e-6, 1e6, "rad/s", d.servo.rate_max, "|angle rate| limit of every servo"),
+      plain(K::kChoice, "servo.response", "`first_order` or `second_order`", "first_order",
+            "first order a' = sat(+-rate_max)((a_cmd - a) / T); second order a'' = w_n^2 (a_cmd - a) - 2 zeta w_n a' "
+            "with |a'| <= rate_max and a hard stop at the ends of the range"),
+      number("servo.time_constant", 1e-9, 1e3, "s", d.servo.time_constant, "T, first order"),
+      number("servo.natural_frequency", 1e-3, 1e7, "rad/s", d.servo.natural_frequency, "w_n, second order"),
+      number("servo.damping", 1e-3, 100.0, "", d.servo.damping, "zeta, second order"),
+  };
+  return keys;
+}
+
+const KeySpec& vehicleKey(const std::string& path) { return keySpec(vehicleKeys(), path); }
+
+void applyRotorModelYaml(MapReader& r, RotorParams& rotor) {
+  r.ranged("time_constant", rotor.time_constant, vehicleKey("rotor.time_constant"));
+}
 
 void applyServoModelYaml(MapReader& r, ServoParams& servo) {
   if (YAML::Node n = r.get("response")) {
@@ -41,15 +107,15 @@ void applyServoModelYaml(MapReader& r, ServoParams& servo) {
                          ? ServoResponse::kFirstOrder
                          : ServoResponse::kSecondOrder;
   }
-  r.positive("time_constant", servo.time_constant);
-  r.positive("natural_frequency", servo.natural_frequency);
-  r.positive("damping", servo.damping);
+  r.ranged("time_constant", servo.time_constant, vehicleKey("servo.time_constant"));
+  r.ranged("natural_frequency", servo.natural_frequency, vehicleKey("servo.natural_frequency"));
+  r.ranged("damping", servo.damping, vehicleKey("servo.damping"));
 }
 
 void applyVehicleYaml(MapReader& r, VehicleParams& p) {
   const YamlSource& src = r.source();
   if (YAML::Node n = r.get("name")) p.name = readString(n, r.childPath("name"), src);
-  r.positive("mass", p.mass);
+  r.ranged("mass", p.mass, vehicleKey("mass"));
   if (YAML::Node n = r.get("inertia")) {
     const Eigen::Matrix3d J = readMatrix3(n, r.childPath("inertia"), src);
     const std::string problem = inertiaProblem(J);
@@ -61,22 +127,25 @@ void applyVehicleYaml(MapReader& r, VehicleParams& p) {
     if (!n.IsSequence() || n.size() != 4) {
       failAt(n, path, src, "expected 4 arm positions [[x, y, z], ...] in metres (body frame)");
     }
-    for (int i = 0; i < 4; ++i) p.arm_positions[i] = readVec3(n[i], path + "[" + std::to_string(i) + "]", src);
+    for (int i = 0; i < 4; ++i) {
+      p.arm_positions[i] = readVectorInRange(n[i], path + "[" + std::to_string(i) + "]", src, 3, vehicleKey("arm_positions"));
+    }
   }
   if (YAML::Node n = r.get("rotor")) {
     MapReader rr(n, r.childPath("rotor"), src);
-    rr.positive("thrust_coefficient", p.rotor.thrust_coefficient);
-    rr.positive("drag_coefficient", p.rotor.drag_coefficient);
-    rr.positive("inertia", p.rotor.inertia);
-    rr.nonNegative("speed_min", p.rotor.speed_min);
-    rr.positive("speed_max", p.rotor.speed_max);
+    const std::pair<const char*, double*> rotor_keys[] = {{"thrust_coefficient", &p.rotor.thrust_coefficient},
+                                                          {"drag_coefficient", &p.rotor.drag_coefficient},
+                                                          {"inertia", &p.rotor.inertia},
+                                                          {"speed_min", &p.rotor.speed_min},
+                                                          {"speed_max", &p.rotor.speed_max}};
+    for (const auto& [key, value] : rotor_keys) rr.ranged(key, *value, vehicleKey(std::string("rotor.") + key));
     applyRotorModelYaml(rr, p.rotor);
     rr.finish();
     if (!(p.rotor.speed_min < p.rotor.speed_max)) {
       const char* key = n["speed_min"] ? "speed_min" : n["speed_max"] ? "speed_max" : nullptr;
       failAt(key ? n[key] : n, key ? rr.childPath(key) : rr.path(),
-             src, "expected speed_min < speed_max, got speed_min = " + std::to_string(p.rotor.speed_min) +
-                      " rad/s, speed_max = " + std::to_string(p.rotor.speed_max) + " rad/s");
+             src, "expected speed_min < speed_max, got speed_min = " + formatNumber(p.rotor.speed_min) +
+                      " rad/s, speed_max = " + formatNumber(p.rotor.speed_max) + " rad/s");
     }
   }
   if (YAML::Node n = r.get("servo")) {
@@ -85,7 +154,7 @@ void applyVehicleYaml(MapReader& r, VehicleParams& p) {
     sr.number("alpha_max", p.servo.alpha_max);
     sr.number("beta_min", p.servo.beta_min);
     sr.number("beta_max", p.servo.beta_max);
-    sr.positive("rate_max", p.servo.rate_max);
+    sr.ranged("rate_max", p.servo.rate_max, vehicleKey("servo.rate_max"));
     applyServoModelYaml(sr, p.servo);
     sr.finish();
     // Report each range problem at the key that was given here.
@@ -95,14 +164,14 @@ void applyVehicleYaml(MapReader& r, VehicleParams& p) {
       const YAML::Node at = key ? n[key] : n;
       const std::string path = key ? sr.childPath(key) : sr.path();
       if (!(lo < hi)) {
-        failAt(at, path, src, std::string("expected ") + lo_key + " < " + hi_key + ", got " + std::to_string(lo) +
-                                  " >= " + std::to_string(hi) + " rad");
+        failAt(at, path, src, std::string("expected ") + lo_key + " < " + hi_key + ", got " + formatNumber(lo) +
+                                  " >= " + formatNumber(hi) + " rad");
       }
       if (lo < -limit - 1e-12 || hi > limit + 1e-12) {
         const char* bad = hi > limit + 1e-12 ? hi_key : lo_key;
         failAt(n[bad] ? n[bad] : n, n[bad] ? sr.childPath(bad) : sr.path(), src,
-               std::string("the servo range must lie within ") + limit_text + " rad, got [" + std::to_string(lo) +
-                   ", " + std::to_string(hi) + "]");
+               std::string("the servo range must lie within ") + limit_text + " rad, got [" + formatNumber(lo) +
+                   ", " + formatNumber(hi) + "]");
       }
     };
     rangeCheck("alpha_min", "alpha_max", p.servo.alpha_min, p.servo.alpha_max, M_PI, "[-pi, pi]");
@@ -112,24 +181,35 @@ void applyVehicleYaml(MapReader& r, VehicleParams& p) {
 
 void validateVehicle(const VehicleParams& p, const std::string& where) {
   auto fail = [&](const std::string& m) { throw InputError(where + ": vehicle: " + m); };
-  if (!(p.mass > 0.0) || !std::isfinite(p.mass)) fail("mass must be > 0 kg");
   const std::string problem = inertiaProblem(p.inertia);
   if (!problem.empty()) fail(problem);
   const RotorParams& r = p.rotor;
-  if (!(r.thrust_coefficient > 0 && r.drag_coefficient > 0 && r.inertia > 0 && r.time_constant > 0)) {
-    fail("rotor coefficients, inertia and time constant must be > 0");
-  }
-  if (!(r.speed_min >= 0 && r.speed_min < r.speed_max)) fail("rotor speeds need 0 <= speed_min < speed_max");
   const ServoParams& s = p.servo;
+  const std::pair<const char*, double> values[] = {
+      {"mass", p.mass},
+      {"rotor.thrust_coefficient", r.thrust_coefficient},
+      {"rotor.drag_coefficient", r.drag_coefficient},
+      {"rotor.inertia", r.inertia},
+      {"rotor.speed_min", r.speed_min},
+      {"rotor.speed_max", r.speed_max},
+      {"rotor.time_constant", r.time_constant},
+      {"servo.rate_max", s.rate_max},
+      {"servo.time_constant", s.time_constant},
+      {"servo.natural_frequency", s.natural_frequency},
+      {"servo.damping", s.damping}};
+  for (const auto& [key, value] : values) {
+    const KeySpec& spec = vehicleKey(key);
+    if (!(value >= spec.lo && value <= spec.hi)) {
+      fail(std::string("'") + key + "' = " + formatNumber(value) + " is outside " + rangeText(spec));
+    }
+  }
+  if (!(r.speed_min < r.speed_max)) fail("rotor speeds need speed_min < speed_max");
   if (!(s.alpha_min < s.alpha_max) || !(s.beta_min < s.beta_max)) fail("servo angle ranges are not ordered");
   if (s.alpha_min < -M_PI - 1e-12 || s.alpha_max > M_PI + 1e-12) {
     fail("servo alpha range must lie within [-pi, pi] rad");
   }
   if (s.beta_min < -M_PI / 2 - 1e-12 || s.beta_max > M_PI / 2 + 1e-12) {
     fail("servo beta range must lie within [-pi/2, pi/2] rad");
-  }
-  if (!(s.rate_max > 0 && s.time_constant > 0 && s.natural_frequency > 0 && s.damping > 0)) {
-    fail("servo rate limit, time constant, natural frequency and damping must be > 0");
   }
 }
 

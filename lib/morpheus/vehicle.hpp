@@ -7,10 +7,12 @@
 #include <Eigen/Core>
 #include <array>
 #include <string>
+#include <vector>
 
 namespace morpheus {
 
 class MapReader;
+struct KeySpec;
 
 enum class ServoResponse { kFirstOrder, kSecondOrder };
 
@@ -57,8 +59,15 @@ void applyVehicleYaml(MapReader& reader, VehicleParams& params);
 void applyServoModelYaml(MapReader& reader, ServoParams& servo);
 void applyRotorModelYaml(MapReader& reader, RotorParams& rotor);
 
+// The vehicle file's keys (README "Vehicle file"): types, the ranges the reader checks, defaults
+// (from VehicleParams{}), units and meaning. Paths without the "vehicle." prefix.
+const std::vector<KeySpec>& vehicleKeys();
+// The entry of one key ("rotor.time_constant"); std::logic_error when absent.
+const KeySpec& vehicleKey(const std::string& path);
+
 // Physical validity: positive mass, symmetric positive-definite inertia satisfying the triangle
-// inequality, ordered limits, positive time constants. Throws InputError naming `where`.
+// inequality, ordered limits, every parameter within its vehicleKeys() range (a backstop: the
+// readers check each key where it is written). Throws InputError naming `where`.
 void validateVehicle(const VehicleParams& params, const std::string& where);
 
 }  // namespace morpheus

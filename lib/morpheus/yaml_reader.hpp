@@ -8,6 +8,8 @@
 #include <Eigen/Core>
 #include <map>
 #include <memory>
+#include <cmath>
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -41,11 +43,75 @@ std::string joinPath(const std::string& parent, const std::string& key);
 // The location of a node for messages: "file:line:col" (1-based), or the --set argument.
 std::string locate(const YAML::Node& node, const std::string& path, const YamlSource& src);
 
+// Shortest round-trip decimal text of a number, for messages: 1000, 0.001, 1e-9, 1e+300 -> 1e300.
+std::string formatNumber(double v);
+
+// The position (1-based line and column, in characters) of the first byte of `text` that is not
+// part of a valid UTF-8 sequence, or nullopt when all of it is UTF-8.
+struct TextPosition {
+  int line = 1, column = 1;
+  unsigned char byte = 0;
+};
+std::optional<TextPosition> firstInvalidUtf8(const std::string& text);
+// The text with every byte that is not part of valid UTF-8 written as \xNN (for messages).
+std::string escapeInvalidUtf8(const std::string& text);
+
+// One key of the scenario or vehicle schema: the single source of the README's key tables and
+// of the ranges the readers check (readInRange), so that the documentation cannot drift.
+struct KeySpec {
+  enum class Kind { kNumber, kInteger, kBool, kString, kChoice, kVector, kMatrix, kList, kMap };
+  std::string path;  // dotted key path as written in a file ("rotor.time_constant")
+  Kind kind = Kind::kNumber;
+  std::string type;  // the YAML form, for the table ("number", "[3] numbers", ...)
+  // Closed range [lo, hi] (lo excluded when lo_open) of a number, an integer, every element of a
+  // vector, or the principal moments of a matrix.
+  double lo = -INFINITY, hi = INFINITY;
+  bool lo_open = false;
+  std::string unit;          // SI unit ("" for none)
+  std::string default_text;  // the default, as YAML where the key has a value ("[0, 0, -9.81]")
+  std::string meaning;
+  std::string range_note;    // shown instead of the numeric range ("[-pi, pi]") when not empty
+  bool hasRange() const {
+    return kind == Kind::kNumber || kind == Kind::kInteger || kind == Kind::kVector || kind == Kind::kMatrix;
+  }
+};
+
+// Builders of schema entries (the tables in scenario.cpp and vehicle.cpp).
+namespace schema {
+KeySpec number(std::string path, double lo, double hi, std::string unit, double def, std::string meaning);
+KeySpec integer(std::string path, double lo, double hi, double def, std::string meaning);
+// Every element of the vector (or of each row, for a list of vectors) within [lo, hi].
+KeySpec vector(std::string path, std::string type, double lo, double hi, std::string unit, std::string def,
+               std::string meaning);
+// A key without a numeric range (bool, string, choice, list, map).
+KeySpec plain(KeySpec::Kind kind, std::string path, std::string type, std::string def, std::string meaning);
+KeySpec openBelow(KeySpec spec);                      // lo excluded
+KeySpec note(KeySpec spec, std::string range_note);  // a range text in words
+std::string vectorText(const double* v, int n);       // "[0, 0, -9.81]"
+}  // namespace schema
+
+// The spec of `path` in `table`; std::logic_error when absent (a programming error).
+const KeySpec& keySpec(const std::vector<KeySpec>& table, const std::string& path);
+// "[1e-9, 1000] s", "(0, 1e6] Hz", "any finite m" ...
+std::string rangeText(const KeySpec& spec);
+// The markdown table: | key | type | range, unit | default | meaning |.
+std::string renderKeyTable(const std::vector<KeySpec>& table);
+
 // Typed scalar and vector readers. `path` is the dotted key path used in messages.
 double readNumber(const YAML::Node& node, const std::string& path, const YamlSource& src);
 double readPositive(const YAML::Node& node, const std::string& path, const YamlSource& src);
 double readNonNegative(const YAML::Node& node, const std::string& path, const YamlSource& src);
+// Integers are decimal (an optional sign and digits; 010 is 10, as a real number would be): the
+// YAML 1.1 octal (010 = 8) and hexadecimal (0x10) forms that yaml-cpp reads are rejected.
 long long readInteger(const YAML::Node& node, const std::string& path, const YamlSource& src);
+std::uint64_t readUnsigned(const YAML::Node& node, const std::string& path, const YamlSource& src);
+// A number or an integer within spec's range (an InputError naming the range and unit otherwise).
+double readInRange(const YAML::Node& node, const std::string& path, const YamlSource& src, const KeySpec& spec);
+long long readIntegerInRange(const YAML::Node& node, const std::string& path, const YamlSource& src,
+                             const KeySpec& spec);
+// A sequence of exactly n numbers, each within spec's range.
+Eigen::VectorXd readVectorInRange(const YAML::Node& node, const std::string& path, const YamlSource& src,
+                                  int n, const KeySpec& spec);
 bool readBool(const YAML::Node& node, const std::string& path, const YamlSource& src);
 // The value of an unquoted YAML boolean word (true/True/TRUE, false/False/FALSE), else nullopt.
 std::optional<bool> boolWord(const YAML::Node& node);
@@ -89,6 +155,9 @@ class MapReader {
   void nonNegative(const std::string& key, double& out);
   void boolean(const std::string& key, bool& out);
   void vec3(const std::string& key, Eigen::Vector3d& out);
+  // The key's value within spec's range, when the key is present.
+  void ranged(const std::string& key, double& out, const KeySpec& spec);
+  void ranged(const std::string& key, Eigen::Vector3d& out, const KeySpec& spec);
 
   const std::string& path() const { return path_; }
   std::string childPath(const std::string& key) const { return joinPath(path_, key); }

@@ -1,4 +1,4 @@
-# expect: 'controller.gains.kp': expected a number > 0
+# expect: 'controller.gains.kp': expected a number in (0, 1e9] N/m, got -3
 # at: geometric_gain_negative.yaml:7:15
 name: m
 duration: 1.0

@@ -1,4 +1,4 @@
-# expect: 'limits.max_speed': expected a number > 0
+# expect: 'limits.max_speed': expected a number in (0, inf) m/s, got -1
 # at: limits_negative.yaml:13:14
 name: m
 duration: 1.0

@@ -1,4 +1,4 @@
-# expect: 'mass': expected a number > 0, got -3.0
+# expect: 'mass': expected a number in [0.001, 10000] kg, got -3.0
 # at: vehicles/negative_mass.yaml:3:7
 name: m
 duration: 1.0

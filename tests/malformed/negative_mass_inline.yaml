@@ -1,4 +1,4 @@
-# expect: 'vehicle.mass': expected a number > 0, got -3.0
+# expect: 'vehicle.mass': expected a number in [0.001, 10000] kg, got -3.0
 # at: negative_mass_inline.yaml:7:9
 name: m
 duration: 1.0
