@@ -2,6 +2,8 @@
 // InputError naming FILE:LINE:COL (1-based) and the dotted key path.
 #include "morpheus/yaml_reader.hpp"
 
+#include "morpheus/scenario.hpp"
+
 #include <gtest/gtest.h>
 #include <stdlib.h>
 #include <unistd.h>
@@ -352,3 +354,184 @@ TEST(YamlNearest, PicksTheClosestOrNothing) {
 }
 
 }  // namespace
+
+// ---- scenarios: --set, integers, ranges (issues 10 and 16) ------------------------------
+
+namespace {
+
+class ScenarioFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string tmpl = "/tmp/morpheus_scn_XXXXXX";
+    ASSERT_NE(mkdtemp(tmpl.data()), nullptr);
+    dir_ = tmpl;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  std::string write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p, std::ios::binary) << text;
+    return p.string();
+  }
+  fs::path dir_;
+};
+
+const char* const kOpenLoop =
+    "duration: 1.0\n"
+    "controller:\n"
+    "  type: open_loop\n"
+    "  schedule:\n"
+    "    - {t: 0.0, alpha: [0, 0, 0, 0], beta: [0, 0, 0, 0], omega: [600, 600, 600, 600]}\n";
+
+const char* const kGeometric =
+    "duration: 1.0\n"
+    "trajectory:\n"
+    "  type: setpoints\n"
+    "  points:\n"
+    "    - {t: 0.0, position: [0, 0, 1], rpy: [0, 0, 0]}\n";
+
+}  // namespace
+
+// A --set through an alias changes only the node it names (yaml-cpp shares aliased nodes).
+TEST_F(ScenarioFiles, SetThroughAnAliasChangesOnlyTheNamedNode) {
+  const std::string p = write("a.yaml", std::string(kGeometric) +
+                                            "controller:\n  type: geometric\n"
+                                            "  gains: {kp: &k [12, 12, 12], kv: *k}\n"
+                                            "initial_state: {position: &p [0, 0, 1], velocity: *p}\n");
+  const morpheus::Scenario s = morpheus::loadScenario(
+      p, {"controller.gains.kp.0=20", "initial_state.velocity=[0, 0, 0.5]", "controller.gains.kv.2=7"});
+  EXPECT_EQ(s.gains.kp, Eigen::Vector3d(20, 12, 12));
+  EXPECT_EQ(s.gains.kv, Eigen::Vector3d(12, 12, 7));
+  EXPECT_EQ(s.initial.p_W, Eigen::Vector3d(0, 0, 1));
+  EXPECT_EQ(s.initial.v_W, Eigen::Vector3d(0, 0, 0.5));
+}
+
+// Integers are decimal everywhere, like the reals: 010 is 10 (not octal 8); 08 is 8.
+TEST_F(ScenarioFiles, IntegersAreDecimal) {
+  const std::string p = write("i.yaml", std::string(kOpenLoop) + "seed: 010\nintegrator: {method: rk4, substeps: 010}\n");
+  morpheus::Scenario s = morpheus::loadScenario(p);
+  EXPECT_EQ(s.seed, 10u);
+  EXPECT_EQ(s.integrator.substeps, 10);
+  EXPECT_EQ(morpheus::loadScenario(p, {"seed=08"}).seed, 8u);
+  // The whole unsigned 64-bit range.
+  EXPECT_EQ(morpheus::loadScenario(p, {"seed=18446744073709551615"}).seed, 18446744073709551615ull);
+  EXPECT_EQ(morpheus::loadScenario(p, {"seed=9223372036854775808"}).seed, 9223372036854775808ull);
+  EXPECT_TRUE(contains(errorOf([&] { morpheus::loadScenario(p, {"seed=0x10"}); }), "expected a decimal integer"));
+  EXPECT_TRUE(contains(errorOf([&] { morpheus::loadScenario(p, {"seed=-1"}); }), "expected an integer in [0, "));
+}
+
+// Indexing works wherever the value exists: a built-in default, or a list of the vehicle file.
+TEST_F(ScenarioFiles, SetIndexesIntoDefaultsAndVehicleFileLists) {
+  const std::string p = write("d.yaml", kOpenLoop);
+  const morpheus::Scenario s =
+      morpheus::loadScenario(p, {"environment.gravity.2=-3.71", "vehicle.arm_positions.0.2=0.01",
+                                 "initial_state.quaternion.0=1"});
+  const morpheus::VehicleParams defaults;
+  EXPECT_EQ(s.gravity_W, Eigen::Vector3d(0, 0, -3.71));
+  EXPECT_EQ(s.vehicle.arm_positions[0], Eigen::Vector3d(defaults.arm_positions[0].x(), defaults.arm_positions[0].y(), 0.01));
+  for (int i = 1; i < 4; ++i) EXPECT_EQ(s.vehicle.arm_positions[i], defaults.arm_positions[i]) << i;
+
+  write("v.yaml", "mass: 2.5\narm_positions: [[0.3, 0.3, 0], [0.3, -0.3, 0], [-0.3, -0.3, 0], [-0.3, 0.3, 0]]\n");
+  const std::string pf = write("f.yaml", std::string(kOpenLoop) + "vehicle: v.yaml\n");
+  const morpheus::Scenario f = morpheus::loadScenario(pf, {"vehicle.arm_positions.1.2=-0.02"});
+  EXPECT_EQ(f.vehicle.mass, 2.5);
+  EXPECT_EQ(f.vehicle.arm_positions[1], Eigen::Vector3d(0.3, -0.3, -0.02));
+  EXPECT_EQ(f.vehicle.arm_positions[3], Eigen::Vector3d(-0.3, 0.3, 0));
+
+  // A gain written as one number indexes as its three axes.
+  const std::string pg = write("g.yaml", std::string(kGeometric) + "controller: {type: geometric, gains: {kp: 5}}\n");
+  EXPECT_EQ(morpheus::loadScenario(pg, {"controller.gains.kp.1=6"}).gains.kp, Eigen::Vector3d(5, 6, 5));
+}
+
+// An error anywhere in a value --set created names the argument, never the file without a line.
+TEST_F(ScenarioFiles, ErrorsInCreatedValuesNameTheSetArgument) {
+  const std::string p = write("e.yaml", kOpenLoop);
+  for (const std::string arg : {"vehicle.inertia.0.1=0.01", "environment.gravity.1=.nan",
+                                "vehicle.arm_positions.3.0=abc", "actuators.servo.time_constant=0"}) {
+    const std::string msg = errorOf([&] { morpheus::loadScenario(p, {arg}); });
+    EXPECT_TRUE(contains(msg, "(--set " + arg + ")")) << arg << ": " << msg;
+  }
+}
+
+// A map value merges into the map that is there: the keys it does not name keep their values.
+TEST_F(ScenarioFiles, SetMapMergesIntoTheExistingMap) {
+  const std::string p =
+      write("m.yaml", std::string(kGeometric) + "controller:\n  type: geometric\n  gains: {kp: 3, kv: 2, kR: 4}\n");
+  const morpheus::Scenario s = morpheus::loadScenario(p, {"controller.gains={kR: 5, kw: 0.25}"});
+  EXPECT_EQ(s.gains.kp, Eigen::Vector3d::Constant(3));
+  EXPECT_EQ(s.gains.kv, Eigen::Vector3d::Constant(2));
+  EXPECT_EQ(s.gains.kR, Eigen::Vector3d::Constant(5));
+  EXPECT_EQ(s.gains.kw, Eigen::Vector3d::Constant(0.25));
+  EXPECT_TRUE(contains(errorOf([&] { morpheus::loadScenario(p, {"controller.gains={kR: -1}"}); }),
+                       "(--set controller.gains={kR: -1})"));
+}
+
+// Numbers in messages are shortest round-trip decimal, not %f.
+TEST_F(ScenarioFiles, MessagesPrintShortestNumbers) {
+  const std::string p = write("n.yaml", kOpenLoop);
+  const std::string msg = errorOf([&] { morpheus::loadScenario(p, {"duration=1.0005"}); });
+  EXPECT_TRUE(contains(msg, "controller.rate = 1000 Hz")) << msg;
+  const std::string omega = errorOf([&] { morpheus::loadScenario(p, {"controller.schedule.0.omega=[1200, 0, 0, 0]"}); });
+  EXPECT_TRUE(contains(omega, "rotor speed 1200 rad/s is outside [speed_min, speed_max] = [0, 1000] rad/s")) << omega;
+  EXPECT_EQ(morpheus::formatNumber(1e-9), "1e-9");
+  EXPECT_EQ(morpheus::formatNumber(1e6), "1e6");
+  EXPECT_EQ(morpheus::formatNumber(0.1), "0.1");
+  EXPECT_EQ(morpheus::formatNumber(-2.5e300), "-2.5e300");
+}
+
+// Text that is not UTF-8 is rejected at load: in a file (line and column of the byte), in a
+// --set value, and in the scenario's file name (summary.json records it).
+TEST_F(ScenarioFiles, NonUtf8IsRejected) {
+  const std::string p = write("u.yaml", std::string(kOpenLoop) + "description: caf\xE9\n");
+  EXPECT_TRUE(contains(errorOf([&] { morpheus::loadScenario(p); }), "u.yaml:6:17: the byte 0xE9 is not valid UTF-8"));
+  const std::string ok = write("ok.yaml", kOpenLoop);
+  const std::string set = errorOf([&] { morpheus::loadScenario(ok, {"description=caf\xE9"}); });
+  EXPECT_TRUE(contains(set, "--set 'description=caf\\xE9': not valid UTF-8")) << set;
+  const std::string named = write("caf\xE9.yaml", kOpenLoop);
+  EXPECT_TRUE(contains(errorOf([&] { morpheus::loadScenario(named); }), "is not valid UTF-8"));
+  EXPECT_EQ(morpheus::firstInvalidUtf8("caf\xC3\xA9 \xE2\x82\xAC \xF0\x9F\x98\x80"), std::nullopt);
+  for (const char* bad : {"\xC0\xAF", "\xED\xA0\x80", "\xF4\x90\x80\x80", "\xE2\x82"}) {
+    EXPECT_NE(morpheus::firstInvalidUtf8(bad), std::nullopt) << "overlong, surrogate, > U+10FFFF, truncated";
+  }
+}
+
+// Every key whose value the model divides by or exponentiates has a range that keeps it
+// computable: a subnormal (or zero) value is bad input naming the key, for each such key.
+TEST_F(ScenarioFiles, EveryRangedKeyRejectsSubnormalsWhereItsRangeExcludesThem) {
+  const std::string open_loop = write("o.yaml", kOpenLoop);
+  const std::string geometric = write("g.yaml", std::string(kGeometric) + "controller: {type: geometric}\n");
+  auto check = [&](const std::string& path, const morpheus::KeySpec& k) {
+    // (Keys whose range starts at 0 excluded, such as the divergence limits, divide nothing.)
+    if (k.kind != morpheus::KeySpec::Kind::kNumber || !(k.lo > 0.0) || !k.range_note.empty()) return;
+    const bool closed_loop = path.rfind("allocator.", 0) == 0;
+    const std::string arg = path + "=1e-310";
+    const std::string msg = errorOf([&] { morpheus::loadScenario(closed_loop ? geometric : open_loop, {arg}); });
+    EXPECT_TRUE(contains(msg, "'" + path + "': expected a number in " + morpheus::rangeText(k) + ", got 1e-310"))
+        << arg << ": " << msg;
+  };
+  int checked = 0;
+  for (const morpheus::KeySpec& k : morpheus::scenarioKeys()) {
+    check(k.path, k);
+    checked += k.kind == morpheus::KeySpec::Kind::kNumber;
+  }
+  for (const morpheus::KeySpec& k : morpheus::vehicleKeys()) check("vehicle." + k.path, k);
+  EXPECT_GE(checked, 10);
+}
+
+TEST(YamlMergeKeys, AreRejectedAsUnsupported) {
+  const YamlSource src = source();
+  const YAML::Node root = YAML::Load("base: &b {x: 1}\nm:\n  <<: *b\n  y: 2\n");
+  EXPECT_EQ(errorOf([&] { MapReader r(root["m"], "m", src); }),
+            "f.yaml:3:3: 'm.<<': merge keys ('<<') are not supported; write the keys out here (anchors and aliases "
+            "of whole values, &name and *name, are supported)");
+}
+
+TEST_F(YamlLoadFile, TabInIndentationIsNamed) {
+  const std::string p = write("tab.yaml", "a:\n  b: 1\n\tc: 2\n");
+  EXPECT_EQ(errorOf([&] { morpheus::loadYamlFile(p); }),
+            p + ":3:1: a tab in the indentation; YAML indents with spaces only");
+  // A tab after the value is not indentation.
+  EXPECT_EQ(morpheus::loadYamlFile(write("ok.yaml", "a: 1\t# x\n"))["a"].as<int>(), 1);
+}

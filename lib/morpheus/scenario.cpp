@@ -73,8 +73,9 @@ int occurrences(const YAML::Node& tree, const YAML::Node& n, int depth = 0) {
   return count;
 }
 
-// A new container whose children are new handles on the same data (a shallow copy). yaml-cpp
-// assigns into a node by re-pointing that node object, which an alias shares with its anchor.
+// A new container whose children are new node objects on the same data (a shallow copy).
+// yaml-cpp assigns into a node by re-pointing that node object, which an alias shares with its
+// anchor; a copy's own node objects can be re-pointed alone.
 YAML::Node shallowCopy(const YAML::Node& n) {
   if (n.IsMap()) {
     YAML::Node c(YAML::NodeType::Map);
@@ -82,12 +83,12 @@ YAML::Node shallowCopy(const YAML::Node& n) {
     return c;
   }
   if (n.IsSequence()) {
+    // c[i] = e appends a new node object sharing e's data (push_back would insert e's object).
     YAML::Node c(YAML::NodeType::Sequence);
-    for (auto it = n.begin(); it != n.end(); ++it) {
+    std::size_t i = 0;
+    for (auto it = n.begin(); it != n.end(); ++it, ++i) {
       const YAML::Node& element = *it;
-      YAML::Node handle(YAML::NodeType::Null);
-      handle = element;
-      c.push_back(handle);
+      c[i] = element;
     }
     return c;
   }
