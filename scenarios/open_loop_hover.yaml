@@ -1,5 +1,5 @@
-# Open-loop hover and a gentle symmetric gimbal sweep: the default scenario until the closed-loop
-# controller lands. Rotor speed for hover: m g = 8 c_t W^2 -> W = sqrt(3.0 * 9.81 / 8e-5) = 606.535 rad/s.
+# Open-loop hover and a gentle symmetric gimbal sweep (the actuators alone, no controller;
+# the closed-loop default is hover.yaml). Rotor speed for hover: m g = 8 c_t W^2 -> W = sqrt(3.0 * 9.81 / 8e-5) = 606.535 rad/s.
 name: open_loop_hover
 description: Open-loop hover with a symmetric alpha sweep whose horizontal forces and torques cancel
 duration: 5.0

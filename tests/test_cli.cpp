@@ -643,3 +643,83 @@ TEST(CliFailure, AllocationResidualBoundStopsTheRun) {
   const std::string json = readFile(out / "summary.json");
   EXPECT_TRUE(std::regex_search(json, std::regex(R"("check"\s*:\s*"allocation")"))) << json;
 }
+
+// ==== Schema and README commands (input helper: issues 10 and 16) ===========================
+// The README's key tables are the reader's own (scenarioKeys, vehicleKeys: the ranges it checks),
+// and every morpheus-sim command in a README code block runs with the exit code it documents.
+
+#include "morpheus/scenario.hpp"
+#include "morpheus/yaml_reader.hpp"
+
+namespace {
+
+// The README text between "<!-- schema:NAME:begin -->\n" and "<!-- schema:NAME:end -->".
+std::string readmeBlock(const std::string& readme, const std::string& name) {
+  const std::string begin = "<!-- schema:" + name + ":begin -->\n", end = "<!-- schema:" + name + ":end -->";
+  const std::size_t b = readme.find(begin), e = readme.find(end);
+  if (b == std::string::npos || e == std::string::npos || e < b) return "(no " + name + " markers)";
+  return readme.substr(b + begin.size(), e - b - begin.size());
+}
+
+// The command lines of the README's fenced code blocks that run morpheus-sim on real files
+// (not the synopsis lines with SCENARIO.yaml, [OPTIONS] or alternatives).
+std::vector<std::string> readmeCommands(const std::string& readme) {
+  std::vector<std::string> commands;
+  bool in_block = false;
+  for (const std::string& line : lines(readme)) {
+    if (line.rfind("```", 0) == 0) {
+      in_block = !in_block;
+      continue;
+    }
+    if (!in_block) continue;
+    const std::size_t at = line.find("./build/app/morpheus-sim ");
+    const std::string cmd = at != std::string::npos ? line.substr(at)
+                            : line.rfind("morpheus-sim ", 0) == 0 ? line
+                                                                  : "";
+    if (cmd.empty() || contains(cmd, "SCENARIO") || contains(cmd, "[--") || contains(cmd, " | ")) continue;
+    commands.push_back(cmd);
+  }
+  return commands;
+}
+
+}  // namespace
+
+TEST(CliSchema, ReadmeTablesAreTheReadersKeyTables) {
+  const std::string readme = readFile(kSourceDir / "README.md");
+  EXPECT_EQ(readmeBlock(readme, "scenario"), morpheus::renderKeyTable(morpheus::scenarioKeys()))
+      << "README's scenario table differs from `morpheus-sim schema`: paste its output";
+  EXPECT_EQ(readmeBlock(readme, "vehicle"), morpheus::renderKeyTable(morpheus::vehicleKeys()))
+      << "README's vehicle table differs from `morpheus-sim schema`: paste its output";
+  TempDir tmp;
+  const CliResult r = runSim({"schema"}, tmp);
+  EXPECT_EQ(r.code, 0);
+  EXPECT_EQ(r.output, morpheus::schemaMarkdown());
+}
+
+TEST(CliSchema, EveryReadmeCommandExitsAsDocumented) {
+  const std::vector<std::string> commands = readmeCommands(readFile(kSourceDir / "README.md"));
+  ASSERT_GE(commands.size(), 6u) << "the README's examples were not found";
+  TempDir tmp;
+  int n = 0;
+  for (std::string cmd : commands) {
+    int expected = 0;
+    const std::size_t hash = cmd.find(" #");
+    if (hash != std::string::npos) {
+      std::smatch m;
+      const std::string comment = cmd.substr(hash);
+      if (std::regex_search(comment, m, std::regex(R"(exit (\d+))"))) expected = std::stoi(m[1]);
+      cmd = trim(cmd.substr(0, hash));
+    }
+    const std::string word = cmd.rfind("./build/app/morpheus-sim", 0) == 0 ? "./build/app/morpheus-sim" : "morpheus-sim";
+    std::string args = cmd.substr(word.size());
+    const bool writes = !contains(args, " validate ") && !contains(args, " schema") && !contains(args, "--help") &&
+                        !contains(args, "--version");
+    if (writes) args += " --quiet --out " + shellQuote((tmp.path() / ("run" + std::to_string(n++))).string());
+    const std::string full = "cd " + shellQuote(kSourceDir.string()) + " && " + shellQuote(kExe) + args + " >" +
+                             shellQuote((tmp.path() / "log").string()) + " 2>&1";
+    const int status = std::system(full.c_str());
+    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    EXPECT_EQ(code, expected) << cmd << "\n" << readFile(tmp.path() / "log");
+    std::printf("README command (exit %d): %s\n", code, cmd.c_str());
+  }
+}
