@@ -517,6 +517,10 @@ TEST_F(ScenarioFiles, EveryRangedKeyRejectsSubnormalsWhereItsRangeExcludesThem) 
     checked += k.kind == morpheus::KeySpec::Kind::kNumber;
   }
   for (const morpheus::KeySpec& k : morpheus::vehicleKeys()) check("vehicle." + k.path, k);
+  // The scenario's actuator overrides read the same keys with the vehicle's ranges.
+  for (const std::string key : {"rotor.time_constant", "servo.time_constant", "servo.natural_frequency", "servo.damping"}) {
+    check("actuators." + key, morpheus::vehicleKey(key));
+  }
   EXPECT_GE(checked, 10);
 }
 

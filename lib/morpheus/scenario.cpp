@@ -689,17 +689,12 @@ KeySpec required(KeySpec k, const char* when = "required") {
   return k;
 }
 
-std::vector<KeySpec> buildScenarioKeys() {
+// The table in README order, in sections (each a function of its own).
+std::vector<KeySpec> topAndStateKeys() {
   using K = KeySpec::Kind;
   using namespace schema;
   const Scenario d;
   const double inf = INFINITY;
-  const std::string metrics =
-      "checked after the run; exit 1 if any fails. Metrics: `max_speed` (m/s), `max_rate` (rad/s, |w_B|), "
-      "`final_px`, `final_py`, `final_pz`, `min_pz`, `max_pz` (m); geometric only, sampled at the control ticks: "
-      "`max_psi`, `final_psi` (Psi, no unit), `max_theta`, `final_theta` (attitude error angle, rad), `max_ep`, "
-      "`rms_ep`, `final_ep` (m), `max_residual` (allocation residual, N and N m), `saturated_fraction` (share of "
-      "ticks)";
   return {
       plain(K::kString, "name", "string of `[A-Za-z0-9_.-]`, at most 128", "the file's stem (`scenario` if the stem is not such a name)",
             "names the output directory `out/<name>`"),
@@ -728,6 +723,15 @@ std::vector<KeySpec> buildScenarioKeys() {
             "instead of `quaternion`: R_WB = R_z(yaw) R_y(pitch) R_x(roll)"),
       vector("initial_state.angular_velocity", "[3] numbers", -inf, inf, "rad/s",
              vectorText(d.initial.w_B.data(), 3), "w_B, in B"),
+  };
+}
+
+std::vector<KeySpec> controlKeys() {
+  using K = KeySpec::Kind;
+  using namespace schema;
+  const Scenario d;
+  const double inf = INFINITY;
+  return {
       plain(K::kChoice, "controller.type", "`open_loop` or `geometric`", "required",
             "`open_loop`: actuator commands from `schedule`; `geometric`: the closed loop (Closed loop, below)"),
       number("controller.rate", 1e-3, 1e6, "Hz", d.control_rate,
@@ -772,6 +776,14 @@ std::vector<KeySpec> buildScenarioKeys() {
            "(0, pi/2] rad"),
       number("allocator.gimbal_lock.penalty", 1.0, 1e8, "", d.allocator.lock_penalty,
              "weight on a locked arm's x thrust component"),
+  };
+}
+
+std::vector<KeySpec> integratorKeys() {
+  using K = KeySpec::Kind;
+  using namespace schema;
+  const Scenario d;
+  return {
       plain(K::kChoice, "integrator.method", "`cvode_adams`, `cvode_bdf`, `arkode_erk` or `rk4`", "cvode_adams",
             "CVODE Adams with fixed-point iteration; CVODE BDF with Newton and a dense linear solver; ARKODE "
             "explicit Runge-Kutta (Dormand-Prince 5(4), adaptive, reset at every tick with the step size it had "
@@ -805,6 +817,21 @@ std::vector<KeySpec> buildScenarioKeys() {
             "start each CVODE restart with the first step the previous restart took, instead of CVODE's own "
             "estimate (the error test still applies)"),
       integer("integrator.substeps", 1.0, 1e5, d.integrator.substeps, "RK4 steps per control tick"),
+  };
+}
+
+std::vector<KeySpec> limitsAndOutputKeys() {
+  using K = KeySpec::Kind;
+  using namespace schema;
+  const Scenario d;
+  const double inf = INFINITY;
+  const std::string metrics =
+      "checked after the run; exit 1 if any fails. Metrics: `max_speed` (m/s), `max_rate` (rad/s, |w_B|), "
+      "`final_px`, `final_py`, `final_pz`, `min_pz`, `max_pz` (m); geometric only, sampled at the control ticks: "
+      "`max_psi`, `final_psi` (Psi, no unit), `max_theta`, `final_theta` (attitude error angle, rad), `max_ep`, "
+      "`rms_ep`, `final_ep` (m), `max_residual` (allocation residual, N and N m), `saturated_fraction` (share of "
+      "ticks)";
+  return {
       openBelow(number("limits.max_position", 0.0, inf, "m", d.limits.max_position,
                        "divergence bound on |p_W| (exit 3)")),
       openBelow(number("limits.max_speed", 0.0, inf, "m/s", d.limits.max_speed, "divergence bound on |v_W|")),
@@ -828,6 +855,14 @@ std::vector<KeySpec> buildScenarioKeys() {
             "The file is byte for byte the same either way; summary.json's `csv_writer_thread` says which ran"),
       plain(K::kMap, "expect.<metric>", "`{max: v}` and/or `{min: v}`, finite numbers", "", metrics),
   };
+}
+
+std::vector<KeySpec> buildScenarioKeys() {
+  std::vector<KeySpec> keys;
+  for (auto&& section : {topAndStateKeys(), controlKeys(), integratorKeys(), limitsAndOutputKeys()}) {
+    keys.insert(keys.end(), section.begin(), section.end());
+  }
+  return keys;
 }
 
 }  // namespace
