@@ -406,6 +406,21 @@ TEST_F(ScenarioFiles, SetThroughAnAliasChangesOnlyTheNamedNode) {
   EXPECT_EQ(s.gains.kv, Eigen::Vector3d(12, 12, 7));
   EXPECT_EQ(s.initial.p_W, Eigen::Vector3d(0, 0, 1));
   EXPECT_EQ(s.initial.v_W, Eigen::Vector3d(0, 0, 0.5));
+
+  // An alias as an element of a sequence, and a value inside it.
+  const std::string q = write("q.yaml",
+                              "duration: 1.0\ncontroller: {type: geometric}\ntrajectory:\n  type: poses\n  points:\n"
+                              "    - {t: 0.0, position: [0, 0, 1], rpy: [0, 0, 0]}\n"
+                              "    - &q {t: 0.5, position: [0, 0, 1], rpy: [0, 0, 0]}\n"
+                              "    - {t: 0.7, position: [0, 0, 1], rpy: [0, 0, 0]}\n"
+                              "    - *q\n");
+  const morpheus::Scenario t =
+      morpheus::loadScenario(q, {"trajectory.points.3.t=0.9", "trajectory.points.3.position.2=2"});
+  ASSERT_EQ(t.trajectory.poses.size(), 4u);
+  EXPECT_EQ(t.trajectory.poses[1].t, 0.5);
+  EXPECT_EQ(t.trajectory.poses[1].p_W, Eigen::Vector3d(0, 0, 1));
+  EXPECT_EQ(t.trajectory.poses[3].t, 0.9);
+  EXPECT_EQ(t.trajectory.poses[3].p_W, Eigen::Vector3d(0, 0, 2));
 }
 
 // Integers are decimal everywhere, like the reals: 010 is 10 (not octal 8); 08 is 8.

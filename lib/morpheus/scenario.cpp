@@ -179,28 +179,29 @@ void SetWriter::step(const std::string& key, const std::string& next) {
   }
   norm_ = cur.IsSequence() ? norm_ + "[" + key + "]" : joinPath(norm_, key);
   if (!cur.IsSequence()) spec_path_ = joinPath(spec_path_, key);
-  YAML::Node child = cur.IsSequence() ? cur[std::stoul(key)] : cur[key];
+  // (Never assign to `child`: assigning to a yaml-cpp handle re-points the node in the tree.)
+  const YAML::Node child = cur.IsSequence() ? cur[std::stoul(key)] : cur[key];
   const bool next_index = isIndex(next);
+  YAML::Node replacement;
   if (!child || child.IsNull()) {
     // Into a value the scenario does not write: its default (a list), or a new map.
     markCreated();
-    child = next_index ? defaultFor(spec_path_) : YAML::Node(YAML::NodeType::Map);
+    replacement.reset(next_index ? defaultFor(spec_path_) : YAML::Node(YAML::NodeType::Map));
   } else if (child.IsScalar() && next_index) {
     // A gain written as one number: the same value on each of its 3 axes.
     const KeySpec* spec = findSpec(spec_path_);
     if (spec == nullptr || spec->kind != KeySpec::Kind::kVector) fail("'" + norm_ + "' is a number, not a sequence");
     markCreated();
-    YAML::Node seq(YAML::NodeType::Sequence);
-    for (int i = 0; i < 3; ++i) seq.push_back(YAML::Clone(child));
-    child = seq;
+    replacement.reset(YAML::Node(YAML::NodeType::Sequence));
+    for (int i = 0; i < 3; ++i) replacement.push_back(YAML::Clone(child));
   } else if (occurrences(root_, child) > 1) {
-    child = shallowCopy(child);  // an alias: write into a copy, not into what it shares
+    replacement.reset(shallowCopy(child));  // an alias: write into a copy, not into what it shares
   } else {
     chain_.push_back(child);
     keys_.push_back(key);
     return;
   }
-  place(key, child);
+  place(key, replacement);
   chain_.push_back(cur.IsSequence() ? chain_.back()[std::stoul(key)] : chain_.back()[key]);
   keys_.push_back(key);
 }
@@ -267,7 +268,7 @@ YAML::Node SetWriter::defaultFor(const std::string& spec_path) {
         const fs::path rel = v["file"].Scalar();
         YAML::Node node = loadYamlFile((rel.is_absolute() ? rel : dir_ / rel).string());
         for (const std::string& part : splitPath(spec_path.substr(vehicle_prefix.size()))) {
-          node = node.IsMap() ? YAML::Node(node[part]) : YAML::Node();
+          node.reset(node.IsMap() ? YAML::Node(node[part]) : YAML::Node());  // reset: rebinds, writes nothing
           if (!node) break;
         }
         if (node && node.IsSequence()) return YAML::Clone(node);

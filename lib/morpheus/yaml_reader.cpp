@@ -305,7 +305,7 @@ long long readIntegerInRange(const YAML::Node& node, const std::string& path, co
 
 Eigen::VectorXd readVectorInRange(const YAML::Node& node, const std::string& path, const YamlSource& src,
                                   int n, const KeySpec& spec) {
-  const Eigen::VectorXd v = readVector(node, path, src, n);
+  Eigen::VectorXd v = readVector(node, path, src, n);
   for (int i = 0; i < n; ++i) {
     if (!inRange(v[i], spec)) {
       failAt(node[i], path + "[" + std::to_string(i) + "]", src,
