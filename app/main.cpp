@@ -151,6 +151,7 @@ int runCommand(int argc, char** argv) {
   CLI::App app{"morpheus-sim: rigid-body simulator of the MorphEUS omnidirectional co-axial quadrotor.\n"
                "  morpheus-sim SCENARIO.yaml [--out DIR] [--set PATH=VALUE]... [--quiet]\n"
                "  morpheus-sim validate SCENARIO.yaml [--set PATH=VALUE]...\n"
+               "  morpheus-sim schema   (every scenario and vehicle key: type, range, default, meaning)\n"
                "Options may come before or after the scenario."};
   app.name("morpheus-sim");
   app.footer(kExitCodesHelp);
@@ -202,7 +203,17 @@ struct Command {
   const char* name;
   int (*run)(int argc, char** argv);  // argv[0] is the command's name
 };
-constexpr Command kCommands[] = {{"validate", validateCommand}};
+// `schema`: the scenario and vehicle key tables (the README's schema section is this output).
+int schemaCommand(int argc, char** /*argv*/) {
+  if (argc != 1) {
+    printError("schema takes no arguments");
+    return kExitBadInput;
+  }
+  std::fputs(schemaMarkdown().c_str(), stdout);
+  return kExitOk;
+}
+
+constexpr Command kCommands[] = {{"validate", validateCommand}, {"schema", schemaCommand}};
 
 }  // namespace
 
