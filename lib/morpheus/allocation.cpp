@@ -1,6 +1,7 @@
 #include "morpheus/allocation.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -21,6 +22,7 @@ double smoothstep(double x) {
 }
 
 constexpr double kAngleTol = 1e-12;
+constexpr double kTransitSettle = 0.02;  // rad, a transit ends when the servo is this close to its end
 
 bool inRange(double v, double lo, double hi) { return v >= lo - kAngleTol && v <= hi + kAngleTol; }
 
@@ -63,7 +65,7 @@ Allocator::Allocator(const Model& model, const AllocatorConfig& config) : model_
 }
 
 void Allocator::inverseKinematics(const Eigen::Vector3d& t, double a0, double b0, double hold, double& alpha,
-                                  double& beta, double& omega, Eigen::Vector3d* u_B) const {
+                                  double& beta, double& omega, Eigen::Vector3d* u_B, int side) const {
   const ServoParams& sv = model_.params.servo;
   const RotorParams& ro = model_.params.rotor;
   const double mag = t.norm();
@@ -82,6 +84,7 @@ void Allocator::inverseKinematics(const Eigen::Vector3d& t, double a0, double b0
   const double a_star = std::atan2(t.x(), t.z());
   const double b_star = std::atan2(-t.y(), r_xz);
   // Equivalent (alpha, beta): (a* + 2k pi, b*), (a* + pi + 2k pi, pi - b*), (a* + pi + 2k pi, -pi - b*).
+  const double a_pick = side > 0 ? sv.alpha_max : side < 0 ? sv.alpha_min : a0;  // nearest to this
   double best = INFINITY;
   double a_best = std::min(std::max(a_star, sv.alpha_min), sv.alpha_max);
   double b_best = std::min(std::max(b_star, sv.beta_min), sv.beta_max);
@@ -91,12 +94,23 @@ void Allocator::inverseKinematics(const Eigen::Vector3d& t, double a0, double b0
                                 {a_star + M_PI + 2 * k * M_PI, -M_PI - b_star}};
     for (const auto& c : cands) {
       if (!inRange(c[0], sv.alpha_min, sv.alpha_max) || !inRange(c[1], sv.beta_min, sv.beta_max)) continue;
-      const double d = (c[0] - a0) * (c[0] - a0) + (c[1] - b0) * (c[1] - b0);
+      const double d = (c[0] - a_pick) * (c[0] - a_pick) + (c[1] - b0) * (c[1] - b0);
       if (d < best) {
         best = d;
         a_best = c[0];
         b_best = c[1];
       }
+    }
+  }
+  if (config_.seam_guard) {
+    // Short-way clamp: never the long way round (more than pi) to an in-range solution when the
+    // short way is blocked by an end: stop at the end (the allocation's side constraints make
+    // this a rounding-level clamp; it is the safety net).
+    const double a_short = a_pick + std::remainder(a_star - a_pick, 2.0 * M_PI);
+    if (!inRange(a_short, sv.alpha_min, sv.alpha_max) && (best == INFINITY || std::abs(a_best - a_pick) > M_PI + 1e-9)) {
+      a_best = a_short;
+      b_best = b_star;
+      best = INFINITY;  // not an exact solution: the direction comes from the clamped angles
     }
   }
   if (hold <= 0.0) {
@@ -138,8 +152,237 @@ void Allocator::inverseKinematics(const Eigen::Vector3d& t, double a0, double b0
   if (u_B) *u_B = (known && alpha == a_free && beta == b_free) ? u_known : thrustDirection(alpha, beta);
 }
 
-AllocationResult Allocator::allocate(const Vector6& w_d, const StateVector& x, const ActuatorCommand* previous) const {
+Eigen::Vector3d Allocator::sideNormal(int side) const {
+  const ServoParams& sv = model_.params.servo;
+  // sin(a_e - a) >= 0 at the upper end, sin(a - a_e) >= 0 at the lower, for u = (sin a, ., cos a).
+  if (side > 0) return {-std::cos(sv.alpha_max), 0.0, std::sin(sv.alpha_max)};
+  return {std::cos(sv.alpha_min), 0.0, -std::sin(sv.alpha_min)};
+}
+
+void Allocator::seamSides(const Vector12& t0, const double* a_ref, int excluded, int* side, int* pick,
+                          bool* at_end) const {
+  const ServoParams& sv = model_.params.servo;
+  const double m = config_.seam_margin;
+  for (int i = 0; i < 4; ++i) {
+    side[i] = pick[i] = 0;
+    at_end[i] = false;
+    if (!config_.seam_guard || i == excluded) continue;
+    const double up = sv.alpha_max - a_ref[i], lo = a_ref[i] - sv.alpha_min;
+    const Eigen::Vector3d ti = t0.segment<3>(3 * i);
+    const bool has_dir = ti.x() * ti.x() + ti.z() * ti.z() > 1e-18;
+    const double a_star = std::atan2(ti.x(), ti.z());
+    const double a_short = a_ref[i] + std::remainder(a_star - a_ref[i], 2.0 * M_PI);
+    if (up <= m || lo <= m) {  // (a) at an end: hold that side
+      side[i] = up <= lo ? +1 : -1;
+      at_end[i] = true;
+    } else if (has_dir && (a_short > sv.alpha_max || a_short < sv.alpha_min)) {  // (b) the short way crosses an end
+      side[i] = a_short > sv.alpha_max ? +1 : -1;
+    } else if (has_dir && up > M_PI / 2 && lo > M_PI / 2) {
+      // (c) From the middle of the range to a direction clearly nearer an end (by the margin)
+      // than the middle: go to the preferred end when both ends are as near (a full-circle
+      // range: the same direction). Near lock, where the azimuth is ill-defined, t_x dominates
+      // t_z and this does not fire.
+      const double reach = M_PI / 2 - m;
+      const bool near_up = std::abs(std::remainder(a_star - sv.alpha_max, 2.0 * M_PI)) < reach;
+      const bool near_lo = std::abs(std::remainder(a_star - sv.alpha_min, 2.0 * M_PI)) < reach;
+      side[i] = near_up && near_lo ? preferredEnd(i) : near_up ? +1 : near_lo ? -1 : 0;
+      pick[i] = side[i];
+    }
+  }
+}
+
+// The weighted minimum-norm map on a subspace: arm i's block of t is confined to the plane
+// n . t_i = 0 for the constraints in `mask`, and the excluded arm to 0. With D = W^-1/2 and
+// P the projection that removes c = D n from each constrained block, t = D P y and
+//   t = Q M^T (M Q M^T)^-1 w,   Q = D P D
+// (the pseudo-inverse of M Q M^T when the constraints leave it singular: least squares).
+bool Allocator::subspaceMap(const Vector12& winv, const int* arm, const Eigen::Vector3d* n, int k, int mask,
+                            int excluded, bool pseudo_inverse, Matrix12x6& H) const {
+  using Matrix6 = Eigen::Matrix<double, 6, 6>;
+  Matrix12x6 G;
+  Matrix6 A = Matrix6::Zero();
+  for (int i = 0; i < 4; ++i) {
+    Eigen::Matrix3d Q = Eigen::Matrix3d::Zero();
+    if (i != excluded) {
+      const Eigen::Vector3d d = winv.segment<3>(3 * i).cwiseSqrt();
+      Q = winv.segment<3>(3 * i).asDiagonal();
+      for (int c = 0; c < k; ++c) {
+        if (arm[c] != i || !((mask >> c) & 1)) continue;
+        const Eigen::Vector3d dc = d.cwiseProduct(d.cwiseProduct(n[c]));  // D (D n)
+        Q -= dc * dc.transpose() / d.cwiseProduct(n[c]).squaredNorm();
+      }
+    }
+    const Eigen::Matrix<double, 6, 3> Mi = M_.block<6, 3>(0, 3 * i);
+    G.block<3, 6>(3 * i, 0) = Q * Mi.transpose();
+    A += Mi * G.block<3, 6>(3 * i, 0);
+  }
+  if (!pseudo_inverse) {
+    const Eigen::LDLT<Matrix6> ldlt(A);
+    if (ldlt.info() != Eigen::Success) return false;
+    H = G * ldlt.solve(Matrix6::Identity());
+    return H.allFinite();
+  }
+  const Eigen::SelfAdjointEigenSolver<Matrix6> es(A);
+  const auto& lam = es.eigenvalues();
+  Eigen::Matrix<double, 6, 1> inv;
+  for (int j = 0; j < 6; ++j) inv[j] = lam[j] > 1e-12 * lam.maxCoeff() ? 1.0 / lam[j] : 0.0;
+  H = G * (es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose());
+  return true;
+}
+
+struct Allocator::Constrained {
+  Vector12 t = Vector12::Zero();
+  Matrix12x6 H = Matrix12x6::Zero();  // t = H w on the active set found (saturation scales through it)
+  bool active = false;                // a side constraint is active
+};
+
+// min t' W t subject to M t = w and n_i . t_i >= 0 for the held arms (at most 4 half spaces):
+// each active set's equality problem is solved and the cheapest primal-feasible one kept, which
+// for this convex problem is the optimum. None feasible: every constraint active, least squares.
+bool Allocator::solveConstrained(const Vector6& w, const Vector12& winv, const int* side, int excluded,
+                                 Constrained& out) const {
+  int arm[4];
+  Eigen::Vector3d n[4];
+  int k = 0;
+  for (int i = 0; i < 4; ++i) {
+    if (side[i] == 0 || i == excluded) continue;
+    arm[k] = i;
+    n[k++] = sideNormal(side[i]);
+  }
+  const double tol_w = 1e-9 * (1.0 + w.norm());
+  double best = INFINITY;
+  Matrix12x6 H;
+  for (int mask = 0; mask < (1 << k); ++mask) {
+    if (!subspaceMap(winv, arm, n, k, mask, excluded, false, H)) continue;
+    const Vector12 t = H * w;
+    if (!t.allFinite() || (M_ * t - w).norm() > tol_w) continue;
+    bool feasible = true;
+    for (int c = 0; c < k; ++c) {
+      const Eigen::Vector3d ti = t.segment<3>(3 * arm[c]);
+      feasible = feasible && (((mask >> c) & 1) || n[c].dot(ti) >= -1e-12 * ti.norm());
+    }
+    if (!feasible) continue;
+    double cost = 0.0;
+    for (int j = 0; j < 12; ++j) cost += winv[j] > 0.0 ? t[j] * t[j] / winv[j] : 0.0;
+    if (cost < best) {
+      best = cost;
+      out.t = t;
+      out.H = H;
+      out.active = mask != 0;
+    }
+  }
+  if (best < INFINITY) return true;
+  subspaceMap(winv, arm, n, k, (1 << k) - 1, excluded, true, out.H);
+  out.t = out.H * w;
+  out.active = k > 0;
+  return false;
+}
+
+void Allocator::updateTransit(const StateVector& x, const ActuatorCommand* previous, SeamState& seam) const {
+  const int j = seam.transit_arm;
+  if (j < 0) return;
+  if (!previous) {  // no command to continue from
+    seam.transit_arm = -1;
+    return;
+  }
+  const ServoParams& sv = model_.params.servo;
+  const double target = seam.target > 0 ? sv.alpha_max : sv.alpha_min;
+  if (seam.phase == SeamState::kSpinDown) {
+    const double w1 = x[idx::kOmega + 2 * j], w2 = x[idx::kOmega + 2 * j + 1];
+    const double thrust = model_.params.rotor.thrust_coefficient * (w1 * w1 + w2 * w2);
+    if (thrust <= config_.transit_thrust_fraction * t_max_) seam.phase = SeamState::kRamp;
+  } else if (seam.phase == SeamState::kRamp) {
+    if (previous->alpha[j] == target) seam.phase = SeamState::kSettle;
+  } else if (std::abs(x[idx::kAlpha + j] - target) <= kTransitSettle) {
+    seam.transit_arm = -1;  // there: the arm rejoins the allocation this tick, held on its new side
+    ++seam.transits;
+  }
+}
+
+void Allocator::transitCommand(const ActuatorCommand& previous, const SeamState& seam, AllocationResult& res) const {
+  const int j = seam.transit_arm;
+  const ServoParams& sv = model_.params.servo;
+  const double target = seam.target > 0 ? sv.alpha_max : sv.alpha_min;
+  double a = previous.alpha[j];
+  if (seam.phase != SeamState::kSpinDown) {
+    const double step = sv.rate_max * config_.control_period;  // the servo's own pace
+    a += std::min(std::max(target - a, -step), step);
+  }
+  res.cmd.alpha[j] = a;
+  res.cmd.beta[j] = previous.beta[j];
+  res.cmd.omega[2 * j] = res.cmd.omega[2 * j + 1] = model_.params.rotor.speed_min;
+}
+
+void Allocator::startTransit(const int* side, const bool* at_end, SeamState& seam) {
+  int n_up = 0, n_lo = 0;
+  for (int i = 0; i < 4; ++i) {
+    if (!at_end[i]) return;  // an arm away from the ends still gives both signs
+    n_up += side[i] > 0;
+    n_lo += side[i] < 0;
+  }
+  const int crowded = n_up >= 3 ? +1 : n_lo >= 3 ? -1 : 0;
+  if (crowded == 0) return;
+  for (int i = 0; i < 4; ++i) {
+    if (side[i] == crowded && preferredEnd(i) != crowded) {
+      seam.transit_arm = i;
+      seam.phase = SeamState::kSpinDown;
+      seam.target = -crowded;
+      return;
+    }
+  }
+}
+
+Vector12 Allocator::saturate(const Vector6& w_d, const Vector12& t0, const Matrix12x6* H, const Matrix12x6* WMt,
+                             const Eigen::LDLT<Eigen::Matrix<double, 6, 6>>* A_ldlt, AllocationResult& res) const {
+  double worst = 0.0;
+  for (int i = 0; i < 4; ++i) worst = std::max(worst, t0.segment<3>(3 * i).norm());
+  if (worst <= t_max_ * (1.0 + 1e-12)) return t0;
+  res.saturated = true;
+  if (config_.saturation == SaturationStrategy::kScaleWrench) {
+    const double k = t_max_ / worst;
+    res.force_scale = k;
+    return k * t0;
+  }
+  // The same linear map as t0 (for the constrained solve: its active set, which scaling keeps).
+  auto map = [&](const Vector6& w) -> Vector12 {
+    if (H) return *H * w;
+    if (WMt) return *WMt * A_ldlt->solve(w);
+    return N_ * w;
+  };
+  Vector6 wf = w_d, wt = w_d;
+  wf.tail<3>().setZero();
+  wt.head<3>().setZero();
+  const Vector12 a = map(wf), b = map(wt);
+  double bmax = 0.0;
+  for (int i = 0; i < 4; ++i) bmax = std::max(bmax, b.segment<3>(3 * i).norm());
+  if (bmax > t_max_) {  // the torque alone is infeasible: drop the force, scale the torque
+    res.force_scale = 0.0;
+    return (t_max_ / bmax) * b;
+  }
+  double sc = 1.0;
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector3d ai = a.segment<3>(3 * i), bi = b.segment<3>(3 * i);
+    const double A2 = ai.squaredNorm(), AB = ai.dot(bi), C = bi.squaredNorm() - t_max_ * t_max_;
+    if (A2 <= 0.0) continue;
+    const double disc = std::max(0.0, AB * AB - A2 * C);
+    sc = std::min(sc, (-AB + std::sqrt(disc)) / A2);
+  }
+  sc = std::max(0.0, std::min(1.0, sc));
+  res.force_scale = sc;
+  return sc * a + b;
+}
+
+AllocationResult Allocator::allocate(const Vector6& w_d, const StateVector& x, const ActuatorCommand* previous,
+                                     SeamState* seam) const {
   AllocationResult res;
+  double a_ref[4], b_ref[4];
+  for (int i = 0; i < 4; ++i) {
+    a_ref[i] = previous ? previous->alpha[i] : x[idx::kAlpha + i];
+    b_ref[i] = previous ? previous->beta[i] : x[idx::kBeta + i];
+  }
+  if (seam && config_.seam_guard) updateTransit(x, previous, *seam);
+  const int excluded = seam && config_.seam_guard ? seam->transit_arm : -1;
+  res.transit_arm = excluded;
   // 1. Minimum-norm thrust vectors.
   Vector12 t0 = (config_.use_closed_form && closed_form_exact_) ? closedFormAllocation(lx_, ly_, w_d) : Vector12(N_ * w_d);
   // 2. Gimbal-lock blend weights from the unconstrained solution.
@@ -157,72 +400,59 @@ AllocationResult Allocator::allocate(const Vector6& w_d, const StateVector& x, c
     }
   }
   // Weighted minimum norm: t = W^-1 M^T (M W^-1 M^T)^-1 w, applied by solves with one LDLT
-  // factorisation rather than by forming the 12 x 6 matrix.
+  // factorisation rather than by forming the 12 x 6 matrix. Each locked arm's x component is
+  // penalised: yaw then comes from differential thrust along y_B; a force along x_B, which has
+  // no alternative, is still allocated.
+  Vector12 winv = Vector12::Ones();
+  for (int i = 0; i < 4; ++i) winv[3 * i] = 1.0 / (1.0 + config_.lock_penalty * s[i]);
   Matrix12x6 WMt;
   Eigen::LDLT<Eigen::Matrix<double, 6, 6>> A_ldlt;
   if (weighted) {
-    // Penalise each locked arm's x component: yaw then comes from differential thrust along
-    // y_B; a force along x_B, which has no alternative, is still allocated.
-    Vector12 winv = Vector12::Ones();
-    for (int i = 0; i < 4; ++i) winv[3 * i] = 1.0 / (1.0 + config_.lock_penalty * s[i]);
     WMt = winv.asDiagonal() * M_.transpose();
     A_ldlt.compute(M_ * WMt);
     t0 = WMt * A_ldlt.solve(w_d);
   }
-  // 3. Saturation.
-  Vector12 t = t0;
-  double worst = 0.0;
-  for (int i = 0; i < 4; ++i) worst = std::max(worst, t.segment<3>(3 * i).norm());
-  if (worst > t_max_ * (1.0 + 1e-12)) {
-    res.saturated = true;
-    Vector6 wf = w_d, wt = w_d;
-    wf.tail<3>().setZero();
-    wt.head<3>().setZero();
-    const Vector12 a = weighted ? Vector12(WMt * A_ldlt.solve(wf)) : Vector12(N_ * wf);
-    const Vector12 b = weighted ? Vector12(WMt * A_ldlt.solve(wt)) : Vector12(N_ * wt);
-    if (config_.saturation == SaturationStrategy::kScaleWrench) {
-      const double k = t_max_ / worst;
-      t = k * t0;
-      res.force_scale = k;
-    } else {
-      double bmax = 0.0;
-      for (int i = 0; i < 4; ++i) bmax = std::max(bmax, b.segment<3>(3 * i).norm());
-      if (bmax > t_max_) {  // the torque alone is infeasible: drop the force, scale the torque
-        t = (t_max_ / bmax) * b;
-        res.force_scale = 0.0;
-      } else {
-        double sc = 1.0;
-        for (int i = 0; i < 4; ++i) {
-          const Eigen::Vector3d ai = a.segment<3>(3 * i), bi = b.segment<3>(3 * i);
-          const double A2 = ai.squaredNorm(), AB = ai.dot(bi), C = bi.squaredNorm() - t_max_ * t_max_;
-          if (A2 <= 0.0) continue;
-          const double disc = std::max(0.0, AB * AB - A2 * C);
-          sc = std::min(sc, (-AB + std::sqrt(disc)) / A2);
-        }
-        sc = std::max(0.0, std::min(1.0, sc));
-        t = sc * a + b;
-        res.force_scale = sc;
-      }
-    }
+  // 3. The seam: held arms stay on their side (redistribution), the arm in transit is out.
+  int pick[4];
+  bool at_end[4];
+  seamSides(t0, a_ref, excluded, res.side, pick, at_end);
+  bool constrain = excluded >= 0;
+  for (int i = 0; i < 4; ++i) {
+    constrain = constrain || (res.side[i] != 0 && sideNormal(res.side[i]).dot(t0.segment<3>(3 * i)) < 0.0);
   }
+  Constrained con;
+  if (constrain) {
+    solveConstrained(w_d, winv, res.side, excluded, con);
+    t0 = con.t;
+    res.seam_constrained = con.active;
+  }
+  // 4. Saturation.
+  const Vector12 t = saturate(w_d, t0, constrain ? &con.H : nullptr, weighted ? &WMt : nullptr, &A_ldlt, res);
   res.t_B = t;
-  // 4. Per-arm IK and the wrench the commands actually produce.
+  // 5. Per-arm IK and the wrench the commands actually produce.
   const double ct = model_.params.rotor.thrust_coefficient;
-  Vector12 t_ach;
+  Eigen::Vector3d u[4];
   for (int i = 0; i < 4; ++i) {
     double al = 0, be = 0, om = 0;
-    const double a_ref = previous ? previous->alpha[i] : x[idx::kAlpha + i];
-    const double b_ref = previous ? previous->beta[i] : x[idx::kBeta + i];
-    Eigen::Vector3d u;
-    inverseKinematics(t.segment<3>(3 * i), a_ref, b_ref, s[i], al, be, om, &u);
+    inverseKinematics(t.segment<3>(3 * i), a_ref[i], b_ref[i], s[i], al, be, om, &u[i], pick[i]);
     res.cmd.alpha[i] = al;
     res.cmd.beta[i] = be;
     res.cmd.omega[2 * i] = om;
     res.cmd.omega[2 * i + 1] = om;
-    t_ach.segment<3>(3 * i) = 2.0 * ct * om * om * u;
+  }
+  if (excluded >= 0) {
+    transitCommand(*previous, *seam, res);
+    u[excluded] = thrustDirection(res.cmd.alpha[excluded], res.cmd.beta[excluded]);
+  }
+  Vector12 t_ach;
+  for (int i = 0; i < 4; ++i) {
+    const double om = res.cmd.omega[2 * i];
+    t_ach.segment<3>(3 * i) = 2.0 * ct * om * om * u[i];
   }
   res.wrench_achieved = M_ * t_ach;
   res.residual = (res.wrench_achieved - w_d).norm();
+  // 6. A transit starts at the next tick when the held arms crowd one end.
+  if (seam && config_.seam_guard && seam->transit_arm < 0 && previous) startTransit(res.side, at_end, *seam);
   return res;
 }
 

@@ -30,8 +30,32 @@
 // solutions (alpha + 2 k pi, and (alpha + pi, pi - beta)) the one within the servo ranges nearest
 // the previous command; beta = atan2(-t_y, sin(alpha) t_x + cos(alpha) t_z) for the chosen
 // alpha, which gives -asin(t_y / |t|) exactly when alpha = atan2(t_x, t_z).
+//
+// The alpha seam (docs/control.md, "The alpha seam"; `seam_guard`, default on). With the default
+// ranges alpha in [-pi, pi], beta in [-pi/2, pi/2] the thrust direction u(alpha, beta) is
+// continuous except across the half plane {u_x = 0, u_z < 0} (alpha = +-pi): an arm near
+// alpha = +pi can only give t_x >= 0, one near -pi only t_x <= 0, and the other branch
+// (alpha + pi, pi - beta) needs |beta| > pi/2. Three parts:
+//  1. Side constraints with redistribution: an arm whose alpha reference lies within
+//     seam_margin of a range end a_e is held on its side, n_e . t_i >= 0 (upper end
+//     n = (-cos a_e, 0, sin a_e), lower end n = (cos a_e, 0, -sin a_e)); the weighted minimum
+//     norm is solved under these (at most 4) half-space constraints exactly, by enumerating the
+//     active sets. An arm coming from the middle of the range (reference more than pi/2 from both
+//     ends: the first command, or alpha walking through gimbal lock) whose direction is within
+//     seam_margin of the seam is assigned its preferred end: arms 1 and 3 alpha_max, arms 2
+//     and 4 alpha_min, so that when every arm sits at the seam (upside down) both signs of t_x
+//     remain, and any wrench is exact. If the constraints are infeasible (every arm at the same
+//     end) the least-squares solution with all of them active leaves a bounded residual.
+//  2. Short-way clamp in the IK: alpha never goes the long way round (more than pi) to an
+//     in-range solution when the short way is blocked by an end; it stops at the end instead.
+//  3. Transit (needs the SeamState the caller keeps): when every arm is held at an end and three
+//     or more at the same one, one arm whose preferred end is the other is taken out of the
+//     allocation (the other three arms have rank 6), its rotors are commanded to speed_min, and
+//     once its thrust is below transit_thrust_fraction T_max its alpha command ramps at rate_max
+//     dt per tick to the other end; when the servo is there it rejoins.
 #pragma once
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "morpheus/dynamics.hpp"
@@ -53,6 +77,18 @@ struct AllocatorConfig {
   double control_period = 1e-3;              // s, for the alpha step limit near lock
   SaturationStrategy saturation = SaturationStrategy::kKeepTorque;
   bool use_closed_form = true;               // the paper's closed form where it is exact
+  bool seam_guard = true;                    // side constraints, short-way clamp, transits (above)
+  double seam_margin = 0.3;                  // rad, an arm this close to an alpha end is held on its side
+  double transit_thrust_fraction = 0.01;     // an arm in transit turns once its thrust is below this x T_max
+};
+
+// The seam logic's state from tick to tick (the Simulation keeps one). No allocation.
+struct SeamState {
+  enum Phase { kSpinDown, kRamp, kSettle };
+  int transit_arm = -1;  // 0..3, the arm in transit, or -1
+  Phase phase = kSpinDown;
+  int target = 0;        // +1: the arm goes to alpha_max, -1: to alpha_min
+  long transits = 0;     // transits completed
 };
 
 struct AllocationResult {
@@ -63,7 +99,13 @@ struct AllocationResult {
   bool saturated = false;                   // the desired wrench was scaled
   double force_scale = 1.0;                 // s applied to the force part
   double lock_blend = 0.0;                  // max_i s_i
+  int side[4] = {0, 0, 0, 0};               // seam: -1 held on alpha_min's side, +1 alpha_max's, 0 free
+  bool seam_constrained = false;            // a side constraint is active in t_B
+  int transit_arm = -1;                     // the arm in transit (excluded, rotors down), or -1
 };
+
+// Preferred alpha end of arm i (0-based) at the seam: +1 alpha_max (arms 1, 3), -1 alpha_min.
+inline int preferredEnd(int arm) { return arm % 2 == 0 ? +1 : -1; }
 
 // The paper's closed form (arm numbering above, lz = 0): t = N w.
 Vector12 closedFormAllocation(double lx, double ly, const Vector6& w);
@@ -74,8 +116,10 @@ class Allocator {
 
   // Allocate the desired wrench. The reference angles for the nearest solution and for the alpha
   // step limit near lock are the previous command's when given (servos lag their commands),
-  // otherwise the state's servo angles. No allocation.
-  AllocationResult allocate(const Vector6& w_d, const StateVector& x, const ActuatorCommand* previous = nullptr) const;
+  // otherwise the state's servo angles. `seam` (optional) carries the transit state across
+  // ticks; without it there are no transits. No allocation.
+  AllocationResult allocate(const Vector6& w_d, const StateVector& x, const ActuatorCommand* previous = nullptr,
+                            SeamState* seam = nullptr) const;
 
   const Matrix6x12& M() const { return M_; }
   const Matrix12x6& N() const { return N_; }
@@ -86,8 +130,13 @@ class Allocator {
   // IK of one arm: thrust vector -> (alpha, beta, Omega) near the current angles, holding alpha
   // with weight `hold` in [0, 1]. If u_B is given it receives thrustDirection(alpha, beta), taken
   // from t and the sines and cosines the IK already has where it can (equal to rounding).
+  // side = +-1: the arm is held on that alpha end's side; the solution is chosen nearest that
+  // end (alpha_now still bounds the step near lock).
   void inverseKinematics(const Eigen::Vector3d& t, double alpha_now, double beta_now, double hold, double& alpha,
-                         double& beta, double& omega, Eigen::Vector3d* u_B = nullptr) const;
+                         double& beta, double& omega, Eigen::Vector3d* u_B = nullptr, int side = 0) const;
+
+  // Outward normal of arm i's side constraint n . t_i >= 0 at end `side` (+1 alpha_max, -1 alpha_min).
+  Eigen::Vector3d sideNormal(int side) const;
 
  private:
   const Model& model_;
@@ -97,6 +146,19 @@ class Allocator {
   bool closed_form_exact_ = false;
   double lx_ = 0.0, ly_ = 0.0;
   double t_max_ = 0.0;
+
+  struct Constrained;  // the result of the constrained solve (allocation.cpp)
+  // Seam sides from the unconstrained solution t0: side[i] in {-1, 0, +1}; pick[i] = side[i]
+  // when the arm comes from the middle (its IK then picks the solution nearest that end), else 0.
+  void seamSides(const Vector12& t0, const double* a_ref, int excluded, int* side, int* pick, bool* at_end) const;
+  bool solveConstrained(const Vector6& w, const Vector12& winv, const int* side, int excluded, Constrained& out) const;
+  bool subspaceMap(const Vector12& winv, const int* arm, const Eigen::Vector3d* n, int k, int mask, int excluded,
+                   bool pseudo_inverse, Matrix12x6& H) const;
+  void updateTransit(const StateVector& x, const ActuatorCommand* previous, SeamState& seam) const;
+  void transitCommand(const ActuatorCommand& previous, const SeamState& seam, AllocationResult& res) const;
+  static void startTransit(const int* side, const bool* at_end, SeamState& seam);
+  Vector12 saturate(const Vector6& w_d, const Vector12& t0, const Matrix12x6* H, const Matrix12x6* WMt,
+                    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>>* A_ldlt, AllocationResult& res) const;
 };
 
 }  // namespace morpheus

@@ -51,7 +51,7 @@ void Simulation::closedLoopCommand() {
   wrench_cmd_ = geometricControl(model_, scenario_.gains, x_, desired_, &errors_);
   Vector6 w;
   w << wrench_cmd_.f_B, wrench_cmd_.tau_B;
-  alloc_ = allocator_->allocate(w, x_, have_command_ ? &cmd_ : nullptr);
+  alloc_ = allocator_->allocate(w, x_, have_command_ ? &cmd_ : nullptr, &seam_);
   have_command_ = true;
   cmd_ = alloc_.cmd;
 }

@@ -50,6 +50,8 @@ class Simulation {
   const WrenchCommand& wrenchCommand() const { return wrench_cmd_; }
   const AllocationResult& allocation() const { return alloc_; }
   const Allocator* allocator() const { return allocator_ ? &*allocator_ : nullptr; }
+  // Closed loop: the allocator's seam state (transits) carried from tick to tick.
+  const SeamState& seam() const { return seam_; }
   // The wrench applied by the dynamics at the current state and command.
   BodyWrench currentWrench() const;
 
@@ -69,6 +71,7 @@ class Simulation {
   TrackingErrors errors_;
   WrenchCommand wrench_cmd_;
   AllocationResult alloc_;
+  SeamState seam_;
   bool have_command_ = false;
   void closedLoopCommand();
 };
