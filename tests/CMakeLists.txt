@@ -6,6 +6,7 @@ add_executable(morpheus_tests
   test_cli.cpp
   test_allocation.cpp
   test_control.cpp
+  test_inverted.cpp
   test_nvector_ops.cpp
   test_actuator_flow.cpp
   test_output.cpp

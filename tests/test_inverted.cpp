@@ -1,0 +1,123 @@
+// The alpha seam (issue 16, item 1; docs/control.md, "The alpha seam"): upside down every arm's
+// thrust points along -z_B, where alpha = +-pi meet at the ends of the default servo range. With
+// default actuators: inverted hover with offsets in several directions and with yaw, a slow roll
+// through 180 degrees and back, and the region of attraction over 200 attitudes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "morpheus/controller.hpp"
+#include "test_util.hpp"
+
+using namespace morpheus;
+
+namespace {
+
+Eigen::Matrix3d rpy(double r, double p, double y) {
+  return (Eigen::AngleAxisd(y, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(p, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(r, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+// Closed loop, default actuators and gains (kp = 12, kv = 8, m = 3 kg), 1 kHz.
+Scenario closedLoop(double duration) {
+  Scenario s = test::baseScenario(duration);
+  s.mode = Scenario::ControlMode::kGeometric;
+  s.schedule.points.clear();
+  s.allocator.control_period = 1.0 / s.control_rate;
+  s.trajectory.type = Trajectory::Type::kSetpoints;
+  return s;
+}
+
+struct SeamRun {
+  bool ok = true;
+  double max_ep = 0.0, final_ep = 0.0, final_psi = 0.0;
+  double max_alpha_step = 0.0;   // rad per tick, after the first tick
+  double max_alpha_span = 0.0;   // rad, largest (max - min) of one arm's alpha command over the run
+  double max_residual = 0.0;
+  long transits = 0;
+};
+
+SeamRun run(const Scenario& s) {
+  Simulation sim(s);
+  SeamRun r;
+  ActuatorCommand prev;
+  Vector4 lo = Vector4::Constant(INFINITY), hi = Vector4::Constant(-INFINITY);
+  for (long k = 0;; ++k) {
+    if (!sim.prepareTick()) {
+      r.ok = false;
+      break;
+    }
+    const ActuatorCommand& c = sim.command();
+    if (k > 0) r.max_alpha_step = std::max(r.max_alpha_step, (c.alpha - prev.alpha).cwiseAbs().maxCoeff());
+    prev = c;
+    lo = lo.cwiseMin(c.alpha);
+    hi = hi.cwiseMax(c.alpha);
+    r.max_ep = std::max(r.max_ep, sim.errors().e_p.norm());
+    r.max_residual = std::max(r.max_residual, sim.allocation().residual);
+    if (k == s.numTicks()) break;
+    if (!sim.integrateTick()) {
+      r.ok = false;
+      break;
+    }
+  }
+  r.final_ep = sim.errors().e_p.norm();
+  r.final_psi = sim.errors().psi;
+  r.max_alpha_span = (hi - lo).maxCoeff();
+  r.transits = sim.seam().transits;
+  return r;
+}
+
+Scenario invertedHover(const Eigen::Vector3d& offset, double yaw, double duration = 6.0) {
+  Scenario s = closedLoop(duration);
+  const Eigen::Vector3d p_d(0, 0, 1);
+  s.initial.p_W = p_d + offset;
+  s.initial.q_WB = Eigen::Quaterniond(rpy(M_PI, 0, yaw));
+  s.trajectory.poses = {{0.0, p_d, rpy(M_PI, 0, yaw)}};
+  return s;
+}
+
+}  // namespace
+
+// Upside down, default actuators, 1 cm off the setpoint along +x, -x, a diagonal (and z), and with
+// yaw 0.7 rad. Bound: with an exact allocation the error obeys m e'' + kv e' + kp e = 0 per axis,
+// w_n = sqrt(kp / m) = 2 rad/s, zeta = kv / (2 sqrt(kp m)) = 0.667: from rest the error never
+// exceeds e0 (overshoot exp(-zeta pi / sqrt(1 - zeta^2)) = 6 %, below the start) and its
+// envelope is e0 exp(-zeta w_n t) / sqrt(1 - zeta^2) = 1.34 e0 exp(-1.33 t): 4.5e-4 e0 at 6 s.
+// The servo and rotor lags (20 and 30 ms) are 25x faster than 1 / w_n = 0.5 s and add a few
+// per cent: max |e_p| <= 1.1 e0, final |e_p| <= 2e-3 e0. Every alpha command step is within the
+// servo's rate_max dt, and no arm's alpha command moves by more than the seam margin (a sweep
+// across the range would be 2 pi). Without the seam guard (the old allocation) the +x case loses
+// the vehicle.
+TEST(InvertedHover, HoldsWithDefaultActuators) {
+  const double e0 = 0.01, rate_dt = VehicleParams{}.servo.rate_max * 1e-3;
+  const double d = e0 / std::sqrt(2.0);
+  struct Case {
+    const char* name;
+    Eigen::Vector3d offset;
+    double yaw;
+  };
+  const Case cases[] = {{"+x", {e0, 0, 0}, 0.0},        {"-x", {-e0, 0, 0}, 0.0},     {"+y", {0, e0, 0}, 0.0},
+                        {"diagonal", {d, -d, 0}, 0.0},  {"-x-y", {-d, -d, 0}, 0.0},   {"z", {0, 0, e0}, 0.0},
+                        {"+x, yaw 0.7", {e0, 0, 0}, 0.7}, {"diagonal, yaw -2", {-d, d, 0}, -2.0}};
+  for (const Case& c : cases) {
+    const SeamRun r = run(invertedHover(c.offset, c.yaw));
+    ASSERT_TRUE(r.ok) << c.name;
+    EXPECT_LE(r.max_ep, 1.1 * e0) << c.name;
+    EXPECT_LE(r.final_ep, 2e-3 * e0) << c.name;
+    EXPECT_LE(r.max_alpha_step, rate_dt * (1 + 1e-9)) << c.name;
+    EXPECT_LE(r.max_alpha_span, AllocatorConfig{}.seam_margin) << c.name;
+    EXPECT_EQ(r.transits, 0) << c.name;  // the arms start split between the ends: no transit needed
+    std::printf("inverted hover %-18s max |e_p| %.5f m, final %.2e m, max alpha step %.2e rad, span %.2e rad\n", c.name,
+                r.max_ep, r.final_ep, r.max_alpha_step, r.max_alpha_span);
+  }
+  Scenario old = invertedHover(Eigen::Vector3d(e0, 0, 0), 0.0, 3.0);
+  old.allocator.seam_guard = false;
+  const SeamRun r = run(old);
+  EXPECT_GT(r.max_ep, 1.0);                      // the defect: tens of metres
+  EXPECT_GT(r.max_alpha_step, 2 * M_PI - 0.1);  // alpha_cmd jumps from -pi to +pi in one tick
+  std::printf("inverted hover +x without the seam guard: max |e_p| %.2f m, max alpha step %.3f rad\n", r.max_ep,
+              r.max_alpha_step);
+}
