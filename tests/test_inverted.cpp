@@ -35,6 +35,7 @@ struct SeamRun {
   bool ok = true;
   double max_ep = 0.0, final_ep = 0.0, final_psi = 0.0;
   double max_alpha_step = 0.0;   // rad per tick, after the first tick
+  double max_step_ratio = 0.0;   // alpha step / the servo's rate_max dt, or near lock / (rate_max dt / s_i)
   double max_alpha_span = 0.0;   // rad, largest (max - min) of one arm's alpha command over the run
   double max_residual = 0.0;
   long transits = 0;
@@ -51,7 +52,15 @@ SeamRun run(const Scenario& s) {
       break;
     }
     const ActuatorCommand& c = sim.command();
-    if (k > 0) r.max_alpha_step = std::max(r.max_alpha_step, (c.alpha - prev.alpha).cwiseAbs().maxCoeff());
+    if (k > 0) {
+      r.max_alpha_step = std::max(r.max_alpha_step, (c.alpha - prev.alpha).cwiseAbs().maxCoeff());
+      const double rate_dt = s.vehicle.servo.rate_max / s.control_rate;
+      for (int i = 0; i < kNumArms; ++i) {
+        const double blend = sim.allocation().arm_blend[i];
+        const double limit = blend > 0.0 ? rate_dt / blend : rate_dt;
+        r.max_step_ratio = std::max(r.max_step_ratio, std::abs(c.alpha[i] - prev.alpha[i]) / limit);
+      }
+    }
     prev = c;
     lo = lo.cwiseMin(c.alpha);
     hi = hi.cwiseMax(c.alpha);
@@ -120,4 +129,58 @@ TEST(InvertedHover, HoldsWithDefaultActuators) {
   EXPECT_GT(r.max_alpha_step, 2 * M_PI - 0.1);  // alpha_cmd jumps from -pi to +pi in one tick
   std::printf("inverted hover +x without the seam guard: max |e_p| %.2f m, max alpha step %.3f rad\n", r.max_ep,
               r.max_alpha_step);
+}
+
+namespace {
+
+// Roll about x_B from `r0` to `r1` and back through 90 degree rest-to-rest quintic segments of
+// `seg` seconds, holding `hold` seconds at the far end, position fixed at (0, 0, 1).
+Scenario slowRoll(double r1, double seg, double hold) {
+  const Eigen::Vector3d p(0, 0, 1);
+  Scenario s = closedLoop(4 * seg + hold + 3.0);
+  s.initial.p_W = p;
+  s.trajectory.type = Trajectory::Type::kPoses;
+  const double h = r1 / 2;
+  s.trajectory.poses = {{0.0, p, rpy(0, 0, 0)},          {seg, p, rpy(h, 0, 0)},
+                        {2 * seg, p, rpy(r1, 0, 0)},     {2 * seg + hold, p, rpy(r1, 0, 0)},
+                        {3 * seg + hold, p, rpy(h, 0, 0)}, {4 * seg + hold, p, rpy(0, 0, 0)}};
+  return s;
+}
+
+}  // namespace
+
+// A slow roll 0 -> 180 -> 0 degrees (90 degrees per 4 s segment, 2 s upside down), default
+// actuators. Through 90 degrees each arm passes gimbal lock (beta = -+pi/2) and its alpha walks
+// from 0 to the arm's preferred end (arms 1, 3 to +pi, arms 2, 4 to -pi) and back; upside down
+// the arms are split between the ends, so any force along x_B is exact. Bound: the commanded
+// wrench is met (residual ~0 away from lock), and what moves the position is the servo lag: a
+// thrust direction turning at the roll rate w_r lags by w_r T_s, a force error of m g w_r T_s
+// (quintic peak w_r = 1.875 (pi/2) / 4 s = 0.74 rad/s: 29.4 x 0.74 x 0.02 = 0.43 N), and a
+// force error r moves the position by at most 1.06 r / kp (the step response of the error
+// system, 6 % overshoot): 0.038 m. The hybrid's transient residual at lock adds its own
+// r / kp; the test allows 0.05 m in all. Alpha steps stay within rate_max dt, except in the
+// hybrid's blend near lock, whose limit is rate_max dt / s_i (s_i < 1: there alpha barely moves
+// the thrust); a sweep across the range would show as an alpha command span of 2 pi, the walk
+// through lock spans pi. The old allocation (seam guard off) jumps 2 pi and loses metres.
+TEST(InvertedHover, SlowRollThrough180AndBack) {
+  const double rate_dt = VehicleParams{}.servo.rate_max * 1e-3;
+  const SeamRun r = run(slowRoll(M_PI, 4.0, 2.0));
+  ASSERT_TRUE(r.ok);
+  std::printf("slow roll 0 -> 180 -> 0 deg: max |e_p| %.4f m, final %.2e m, final Psi %.1e, max alpha step %.2e rad, "
+              "span %.3f rad, max residual %.3f, transits %ld\n",
+              r.max_ep, r.final_ep, r.final_psi, r.max_alpha_step, r.max_alpha_span, r.max_residual, r.transits);
+  EXPECT_LE(r.max_ep, 0.05);
+  EXPECT_LE(r.final_ep, 1e-3);
+  EXPECT_LE(r.final_psi, 1e-6);
+  EXPECT_LE(r.max_step_ratio, 1 + 1e-9);
+  EXPECT_LE(r.max_alpha_step, 1.01 * rate_dt);
+  EXPECT_LE(r.max_alpha_span, M_PI + AllocatorConfig{}.seam_margin);
+  EXPECT_EQ(r.transits, 0);
+  Scenario old = slowRoll(M_PI, 4.0, 2.0);
+  old.allocator.seam_guard = false;
+  const SeamRun o = run(old);
+  std::printf("slow roll without the seam guard: max |e_p| %.4f m, max alpha step %.3f rad, span %.3f rad\n", o.max_ep,
+              o.max_alpha_step, o.max_alpha_span);
+  EXPECT_GT(o.max_alpha_step, 2 * M_PI - 0.1);  // the old allocation jumps across the range
+  EXPECT_GT(o.max_ep, 1.0);
 }

@@ -397,6 +397,7 @@ AllocationResult Allocator::allocate(const Vector6& w_d, const StateVector& x, c
       s[i] = smoothstep((b - config_.blend_start) / (config_.blend_full - config_.blend_start));
       weighted = weighted || s[i] > 0.0;
       res.lock_blend = std::max(res.lock_blend, s[i]);
+      res.arm_blend[i] = s[i];
     }
   }
   // Weighted minimum norm: t = W^-1 M^T (M W^-1 M^T)^-1 w, applied by solves with one LDLT

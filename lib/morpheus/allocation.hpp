@@ -99,6 +99,7 @@ struct AllocationResult {
   bool saturated = false;                   // the desired wrench was scaled
   double force_scale = 1.0;                 // s applied to the force part
   double lock_blend = 0.0;                  // max_i s_i
+  double arm_blend[4] = {0, 0, 0, 0};       // s_i (the alpha step limit near lock is rate_max dt / s_i)
   int side[4] = {0, 0, 0, 0};               // seam: -1 held on alpha_min's side, +1 alpha_max's, 0 free
   bool seam_constrained = false;            // a side constraint is active in t_B
   int transit_arm = -1;                     // the arm in transit (excluded, rotors down), or -1
