@@ -4,6 +4,7 @@
 // through 180 degrees and back, and the region of attraction over 200 attitudes.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -183,4 +184,69 @@ TEST(InvertedHover, SlowRollThrough180AndBack) {
               o.max_alpha_step, o.max_alpha_span);
   EXPECT_GT(o.max_alpha_step, 2 * M_PI - 0.1);  // the old allocation jumps across the range
   EXPECT_GT(o.max_ep, 1.0);
+}
+
+// Region of attraction with default actuators: 240 random initial attitudes drawn as in
+// RegionOfAttraction.ThousandRandomAttitudesConverge (a quarter with theta > 2.70 rad, Psi(0) >
+// 1.9, i.e. near upside down about a random axis, plus 24 within 0.05 rad of rolled or pitched
+// upside down), |e_w(0)| up to 0.9 of Lee et al.'s bound, position held at (0, 0, 5). The
+// Lyapunov bound does not apply (actuator lag, the seam's redistribution and transits), so the
+// test asks for what it protects: every run converges to Psi < 1e-6 and |e_p| < 1 mm within 10 s,
+// no run leaves 1 m of the setpoint, and reports the slowest. RK4, one step per 1 ms tick (the
+// actuator time constants are 20-30 dt).
+TEST(InvertedHover, RegionOfAttractionWithDefaultActuators) {
+  std::mt19937 rng(2025);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  Scenario s = closedLoop(10.0);
+  s.integrator.method = IntegratorMethod::kRk4;
+  s.integrator.substeps = 1;
+  const double kR = s.gains.kR.x();
+  s.initial.p_W = Eigen::Vector3d(0, 0, 5);
+  s.trajectory.poses = {{0.0, s.initial.p_W, Eigen::Matrix3d::Identity()}};
+  const Eigen::Matrix3d J = s.vehicle.inertia;
+  const double lmax = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(J).eigenvalues().maxCoeff();
+  const int runs = 240;
+  double slowest = 0.0, worst_ep = 0.0, psi_slowest = 0.0;
+  int n_high = 0;
+  long transits = 0;
+  for (int run = 0; run < runs; ++run) {
+    double theta = run % 4 == 0 ? 2.70 + (M_PI - 1e-3 - 2.70) * u01(rng) : (M_PI - 1e-3) * u01(rng);
+    Eigen::Vector3d axis = Eigen::Vector3d(n01(rng), n01(rng), n01(rng)).normalized();
+    if (run % 10 == 5) {  // near rolled or pitched upside down: the seam itself
+      theta = M_PI - 0.05 * u01(rng);
+      axis = (run % 20 == 5 ? Eigen::Vector3d(1, 0.05 * n01(rng), 0.05 * n01(rng))
+                            : Eigen::Vector3d(0.05 * n01(rng), 1, 0.05 * n01(rng)))
+                 .normalized();
+    }
+    const double psi0 = 1.0 - std::cos(theta);
+    n_high += psi0 > 1.9 ? 1 : 0;
+    const double wmax = std::sqrt(2.0 * kR / lmax * (2.0 - psi0));
+    s.initial.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(theta, axis));
+    s.initial.w_B = 0.9 * wmax * u01(rng) * Eigen::Vector3d(n01(rng), n01(rng), n01(rng)).normalized();
+    Simulation sim(s);
+    bool converged = false;
+    for (long k = 0; k < s.numTicks(); ++k) {
+      ASSERT_TRUE(sim.prepareTick()) << "run " << run;
+      worst_ep = std::max(worst_ep, sim.errors().e_p.norm());
+      if (sim.errors().psi < 1e-6 && sim.errors().e_p.norm() < 1e-3) {
+        converged = true;
+        if (sim.time() > slowest) {
+          slowest = sim.time();
+          psi_slowest = psi0;
+        }
+        break;
+      }
+      ASSERT_TRUE(sim.integrateTick()) << "run " << run;
+    }
+    transits += sim.seam().transits;
+    ASSERT_TRUE(converged) << "run " << run << ": Psi(0) = " << psi0 << ", Psi " << sim.errors().psi << ", |e_p| "
+                           << sim.errors().e_p.norm();
+  }
+  EXPECT_GE(n_high, 60);
+  EXPECT_LT(worst_ep, 1.0);
+  std::printf("region of attraction, default actuators: %d runs (%d with Psi(0) > 1.9), slowest to Psi < 1e-6 and "
+              "|e_p| < 1 mm: %.3f s (Psi(0) = %.4f), largest |e_p| %.3f m, %ld transits\n",
+              runs, n_high, slowest, psi_slowest, worst_ep, transits);
+  ::testing::Test::RecordProperty("slowest_convergence_s", std::to_string(slowest));
 }
