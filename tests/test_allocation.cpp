@@ -410,3 +410,125 @@ TEST(AllocationAllocate, GimbalLockHybrid) {
     EXPECT_LT(res.residual, 1e-9);  // exact IK (no hold): round-trip accuracy as in test 6
   }
 }
+
+namespace {
+
+// Previous command with the arms' alpha at the given ends (+1 alpha_max = pi, -1 alpha_min = -pi).
+ActuatorCommand atEnds(const int* ends) {
+  ActuatorCommand c;
+  for (int i = 0; i < kNumArms; ++i) c.alpha[i] = ends[i] > 0 ? M_PI : -M_PI;
+  c.omega.setConstant(600.0);
+  return c;
+}
+
+// A wrench near the upside-down hover: f_B ~ (0, 0, -m g) plus up to 8 N in every axis, torques
+// up to 0.5 N m.
+Vector6 invertedWrench(std::mt19937& rng, double mass) {
+  Vector6 w;
+  w.head<3>() = Eigen::Vector3d(0, 0, -mass * 9.81) + randomVector<3>(rng, 8.0);
+  w.tail<3>() = randomVector<3>(rng, 0.5);
+  return w;
+}
+
+}  // namespace
+
+// 9. Seam: upside down with arms 1, 3 at alpha = +pi (t_x >= 0) and 2, 4 at -pi (t_x <= 0). For
+// random wrenches: M t = w (feasible: the x components split by sign), the side constraints hold,
+// the IK stays at each arm's end (no jump across the range), and t is the minimum norm among the
+// feasible: the KKT conditions t = M^T nu + sum_{active} lambda_i n_i with lambda_i >= 0 hold,
+// checked independently by least squares on the active set (|n . t_i| <= 1e-9 |t_i|). Whenever a
+// constraint is violated by the unconstrained solution it is active in the result.
+TEST(AllocationSeam, SideConstraintsExactMinimumNormAndKkt) {
+  const Model model{VehicleParams{}};
+  const Allocator alloc(model, AllocatorConfig{});
+  const int ends[4] = {+1, -1, +1, -1};
+  const ActuatorCommand prev = atEnds(ends);
+  const StateVector x = zeroServoState();
+  std::mt19937 rng(9);
+  int constrained = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Vector6 w = invertedWrench(rng, model.mass);
+    const AllocationResult res = alloc.allocate(w, x, &prev);
+    ASSERT_FALSE(res.saturated);
+    ASSERT_EQ(res.lock_blend, 0.0);
+    // Exact: the IK round trip (~1e-15 relative on ~8 N arms).
+    EXPECT_LT(res.residual, 1e-9) << k;
+    EXPECT_LT((alloc.M() * res.t_B - w).norm(), 1e-9) << k;
+    Eigen::Matrix<double, 12, 10> K = Eigen::Matrix<double, 12, 10>::Zero();
+    K.leftCols<6>() = alloc.M().transpose();
+    int na = 0;
+    for (int i = 0; i < kNumArms; ++i) {
+      EXPECT_EQ(res.side[i], ends[i]);
+      const Eigen::Vector3d n = alloc.sideNormal(ends[i]), ti = res.t_B.segment<3>(3 * i);
+      EXPECT_GE(n.dot(ti), -1e-12 * ti.norm()) << k << " arm " << i;
+      EXPECT_LT(std::abs(res.cmd.alpha[i] - prev.alpha[i]), M_PI / 2) << k << " arm " << i;  // same end
+      if (std::abs(n.dot(ti)) <= 1e-9 * ti.norm()) K.block<3, 1>(3 * i, 6 + na++) = n;
+    }
+    constrained += res.seam_constrained;
+    // KKT by an independent least-squares solve: t in the span of M^T and the active normals,
+    // with nonnegative multipliers on the normals.
+    const Eigen::MatrixXd Ka = K.leftCols(6 + na);
+    const Eigen::VectorXd mult = Ka.completeOrthogonalDecomposition().solve(res.t_B);
+    EXPECT_LT((Ka * mult - res.t_B).norm(), 1e-9 * res.t_B.norm()) << k;
+    for (int c = 0; c < na; ++c) EXPECT_GE(mult[6 + c], -1e-9) << k;
+  }
+  EXPECT_GT(constrained, 1000);  // the constraints were active in most draws (f_x of either sign)
+}
+
+// 10. Infeasible: every arm at alpha = +pi (t_x >= 0) and a force along -x_B. The least-squares
+// fallback keeps every constraint (no alpha jump across the range) and leaves a residual no larger
+// than the unreachable |f_x| (to rounding); the rest of the wrench is met.
+TEST(AllocationSeam, InfeasibleGivesBoundedResidual) {
+  const Model model{VehicleParams{}};
+  const Allocator alloc(model, AllocatorConfig{});
+  const int ends[4] = {+1, +1, +1, +1};
+  const ActuatorCommand prev = atEnds(ends);
+  std::mt19937 rng(10);
+  for (int k = 0; k < 200; ++k) {
+    Vector6 w = invertedWrench(rng, model.mass);
+    w[0] = -std::abs(w[0]) - 0.5;
+    const AllocationResult res = alloc.allocate(w, zeroServoState(), &prev);
+    for (int i = 0; i < kNumArms; ++i) {
+      EXPECT_GE(res.t_B[3 * i], -1e-12 * res.t_B.segment<3>(3 * i).norm()) << k;
+      EXPECT_GT(res.cmd.alpha[i], M_PI / 2) << k;
+    }
+    EXPECT_LE(res.residual, std::abs(w[0]) * (1 + 1e-9) + 1e-9) << k;
+    Vector6 rest = res.wrench_achieved - w;
+    rest[0] = 0.0;
+    EXPECT_LT(rest.norm(), 1e-9) << k;
+  }
+}
+
+// 11. A transit takes one arm out: the other three arms' map has rank 6 (any wrench exact), and
+// with every arm at +pi the allocator schedules a transit of arm 2 (preferred end -pi).
+TEST(AllocationSeam, ThreeArmsHaveRankSixAndTransitStarts) {
+  const Model model{VehicleParams{}};
+  const Allocator alloc(model, AllocatorConfig{});
+  for (int j = 0; j < kNumArms; ++j) {
+    Eigen::Matrix<double, 6, 9> M3;
+    int c = 0;
+    for (int i = 0; i < kNumArms; ++i) {
+      if (i != j) M3.middleCols<3>(3 * c++) = alloc.M().middleCols<3>(3 * i);
+    }
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd{Eigen::MatrixXd(M3)};
+    EXPECT_GT(svd.singularValues().minCoeff(), 0.1) << j;  // ~ the lever arm 0.2 m
+  }
+  const int ends[4] = {+1, +1, +1, +1};
+  const ActuatorCommand prev = atEnds(ends);
+  SeamState seam;
+  Vector6 w;
+  w << 0, 0, -model.mass * 9.81, 0, 0, 0;
+  AllocationResult res = alloc.allocate(w, zeroServoState(), &prev, &seam);
+  EXPECT_EQ(res.transit_arm, -1);
+  EXPECT_EQ(seam.transit_arm, 1);
+  EXPECT_EQ(seam.target, -1);
+  // Next tick: arm 2 is out (rotors at speed_min, alpha held while its thrust is up), the other
+  // three carry the wrench exactly.
+  StateVector x = zeroServoState();
+  x.segment<8>(idx::kOmega).setConstant(600.0);
+  res = alloc.allocate(w, x, &res.cmd, &seam);
+  EXPECT_EQ(res.transit_arm, 1);
+  EXPECT_EQ(res.cmd.omega[2], model.params.rotor.speed_min);
+  EXPECT_EQ(res.cmd.alpha[1], prev.alpha[1]);
+  EXPECT_LT(res.residual, 1e-9);
+}

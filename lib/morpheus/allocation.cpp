@@ -218,7 +218,10 @@ bool Allocator::subspaceMap(const Vector12& winv, const int* arm, const Eigen::V
   }
   if (!pseudo_inverse) {
     const Eigen::LDLT<Matrix6> ldlt(A);
-    if (ldlt.info() != Eigen::Success) return false;
+    // A (nearly) singular A means the constraints leave some wrench direction unreachable: the
+    // equality problem has no exact solution (rounding would make one up).
+    const auto piv = ldlt.vectorD().cwiseAbs();
+    if (ldlt.info() != Eigen::Success || !(piv.minCoeff() > 1e-10 * piv.maxCoeff())) return false;
     H = G * ldlt.solve(Matrix6::Identity());
     return H.allFinite();
   }
@@ -259,7 +262,8 @@ bool Allocator::solveConstrained(const Vector6& w, const Vector12& winv, const i
     bool feasible = true;
     for (int c = 0; c < k; ++c) {
       const Eigen::Vector3d ti = t.segment<3>(3 * arm[c]);
-      feasible = feasible && (((mask >> c) & 1) || n[c].dot(ti) >= -1e-12 * ti.norm());
+      const double nt = n[c].dot(ti);
+      feasible = feasible && (((mask >> c) & 1) ? std::abs(nt) <= 1e-9 * ti.norm() : nt >= -1e-12 * ti.norm());
     }
     if (!feasible) continue;
     double cost = 0.0;
