@@ -250,3 +250,50 @@ TEST(InvertedHover, RegionOfAttractionWithDefaultActuators) {
               runs, n_high, slowest, psi_slowest, worst_ep, transits);
   ::testing::Test::RecordProperty("slowest_convergence_s", std::to_string(slowest));
 }
+
+// A transit: pitched 1.5 rad with the setpoint at 3.1 rad (nearly upside down by pitch), every
+// arm's alpha walks to -pi together, all four then sit at the same end, where a force along
+// +x_B is out of reach. One arm (arm 1, preferred end +pi) leaves the allocation, its rotors go
+// to speed_min and, once its thrust is below 1 % of T_max, its alpha command ramps at rate_max dt
+// to +pi; then it rejoins. While any arm's alpha command moves in transit its thrust is below
+// 1 % T_max (no sweep with the thrust on), the transit takes about 2 pi / rate_max = 0.63 s plus
+// the spin-down, and the position is held (the attitude step itself moves it by a few cm).
+TEST(InvertedHover, TransitCrossesTheSeamWithTheThrustOff) {
+  Scenario s = closedLoop(6.0);
+  const Eigen::Vector3d p(0, 0, 1);
+  s.initial.p_W = p;
+  s.initial.q_WB = Eigen::Quaterniond(rpy(0, 1.5, 0));
+  s.trajectory.poses = {{0.0, p, rpy(0, 3.1, 0)}};
+  Simulation sim(s);
+  const Allocator& alloc = *sim.allocator();
+  const double ct = s.vehicle.rotor.thrust_coefficient, t_max = alloc.maxArmThrust();
+  long transit_ticks = 0;
+  double max_ep = 0.0, max_thrust_moving = 0.0;
+  ActuatorCommand prev = sim.command();
+  for (long k = 0; k < s.numTicks(); ++k) {
+    ASSERT_TRUE(sim.prepareTick());
+    const int j = sim.allocation().transit_arm;
+    if (j >= 0) {
+      ++transit_ticks;
+      const StateVector& x = sim.state();
+      const double w1 = x[idx::kOmega + 2 * j], w2 = x[idx::kOmega + 2 * j + 1];
+      if (sim.command().alpha[j] != prev.alpha[j]) {
+        max_thrust_moving = std::max(max_thrust_moving, ct * (w1 * w1 + w2 * w2));
+        EXPECT_LE(std::abs(sim.command().alpha[j] - prev.alpha[j]), s.vehicle.servo.rate_max * 1e-3 * (1 + 1e-9));
+      }
+    }
+    prev = sim.command();
+    max_ep = std::max(max_ep, sim.errors().e_p.norm());
+    ASSERT_TRUE(sim.integrateTick());
+  }
+  ASSERT_TRUE(sim.prepareTick());
+  std::printf("transit: %ld transits, %ld ticks with an arm out, thrust while turning <= %.3f N, max |e_p| %.4f m, "
+              "final |e_p| %.2e m, final Psi %.1e\n",
+              sim.seam().transits, transit_ticks, max_thrust_moving, max_ep, sim.errors().e_p.norm(), sim.errors().psi);
+  EXPECT_GE(sim.seam().transits, 1);
+  EXPECT_GT(transit_ticks, 630);               // 2 pi / (rate_max dt) ramp ticks at least
+  EXPECT_LE(max_thrust_moving, 0.01 * t_max);  // the spin-down criterion
+  EXPECT_LT(max_ep, 0.15);
+  EXPECT_LT(sim.errors().e_p.norm(), 1e-3);
+  EXPECT_LT(sim.errors().psi, 1e-6);
+}

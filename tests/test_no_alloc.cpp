@@ -101,6 +101,23 @@ TEST(NoAllocation, ClosedLoopTicks) {
   }
   const Scenario lock = loadScenario(kScenarios + "gimbal_lock.yaml", {"duration=5"});
   EXPECT_EQ(allocationsPerRun(lock, 3000), 0) << "gimbal lock (weighted allocation)";
+  // Upside down: the seam's constrained allocation (active-set enumeration, fixed-size solves) at
+  // every tick, and a one-arm transit (pitching from 1.5 to 3.1 rad brings every arm to
+  // alpha = -pi together; one of them then crosses to +pi with its rotors off).
+  const Scenario inverted = loadScenario(kScenarios + "inverted_hover.yaml");
+  EXPECT_EQ(allocationsPerRun(inverted, 3000), 0) << "inverted hover (side constraints)";
+  const Scenario pitched = loadScenario(
+      kScenarios + "inverted_hover.yaml",
+      {"initial_state.rpy=[0, 1.5, 0]", "trajectory.points=[{t: 0, position: [0, 0, 1], rpy: [0, 3.1, 0]}]"});
+  Simulation probe(pitched);
+  long transit_ticks = 0;
+  for (long k = 0; k < 3100; ++k) {
+    ASSERT_TRUE(probe.prepareTick());
+    transit_ticks += probe.allocation().transit_arm >= 0;
+    ASSERT_TRUE(probe.integrateTick());
+  }
+  ASSERT_GT(transit_ticks, 100);  // the counted ticks below include a transit
+  EXPECT_EQ(allocationsPerRun(pitched, 3000), 0) << "pitched upside down (a transit)";
   // The full 37-state path (CVODE restarted at every tick), and the CSV writer thread (counted in
   // both threads: the hook is process-wide).
   for (const char* method : {"cvode_adams", "cvode_bdf", "arkode_erk"}) {
