@@ -106,11 +106,14 @@ void Allocator::inverseKinematics(const Eigen::Vector3d& t, double a0, double b0
     // Short-way clamp: never the long way round (more than pi) to an in-range solution when the
     // short way is blocked by an end: stop at the end (the allocation's side constraints make
     // this a rounding-level clamp; it is the safety net).
+    // (a_short may also be in range by the angle tolerance while its 2 pi sibling the loop saw
+    // was not: a direction on the seam itself.)
     const double a_short = a_pick + std::remainder(a_star - a_pick, 2.0 * M_PI);
-    if (!inRange(a_short, sv.alpha_min, sv.alpha_max) && (best == INFINITY || std::abs(a_best - a_pick) > M_PI + 1e-9)) {
+    if (best == INFINITY || std::abs(a_best - a_pick) > M_PI + 1e-9) {
       a_best = a_short;
       b_best = b_star;
-      best = INFINITY;  // not an exact solution: the direction comes from the clamped angles
+      // Exact when in range; otherwise the direction comes from the clamped angles.
+      if (!inRange(a_short, sv.alpha_min, sv.alpha_max)) best = INFINITY;
     }
   }
   if (hold <= 0.0) {
@@ -197,7 +200,7 @@ void Allocator::seamSides(const Vector12& t0, const double* a_ref, int excluded,
 //   t = Q M^T (M Q M^T)^-1 w,   Q = D P D
 // (the pseudo-inverse of M Q M^T when the constraints leave it singular: least squares).
 bool Allocator::subspaceMap(const Vector12& winv, const int* arm, const Eigen::Vector3d* n, int k, int mask,
-                            int excluded, bool pseudo_inverse, Matrix12x6& H) const {
+                            int excluded, bool pseudo_inverse, Matrix12x6* H, const Vector6* w, Vector12* t) const {
   using Matrix6 = Eigen::Matrix<double, 6, 6>;
   Matrix12x6 G;
   Matrix6 A = Matrix6::Zero();
@@ -222,14 +225,15 @@ bool Allocator::subspaceMap(const Vector12& winv, const int* arm, const Eigen::V
     // equality problem has no exact solution (rounding would make one up).
     const auto piv = ldlt.vectorD().cwiseAbs();
     if (ldlt.info() != Eigen::Success || !(piv.minCoeff() > 1e-10 * piv.maxCoeff())) return false;
-    H = G * ldlt.solve(Matrix6::Identity());
-    return H.allFinite();
+    if (t) *t = G * ldlt.solve(*w);
+    if (H) *H = G * ldlt.solve(Matrix6::Identity());
+    return true;
   }
   const Eigen::SelfAdjointEigenSolver<Matrix6> es(A);
   const auto& lam = es.eigenvalues();
   Eigen::Matrix<double, 6, 1> inv;
   for (int j = 0; j < 6; ++j) inv[j] = lam[j] > 1e-12 * lam.maxCoeff() ? 1.0 / lam[j] : 0.0;
-  H = G * (es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose());
+  *H = G * (es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose());
   return true;
 }
 
@@ -254,10 +258,14 @@ bool Allocator::solveConstrained(const Vector6& w, const Vector12& winv, const i
   }
   const double tol_w = 1e-9 * (1.0 + w.norm());
   double best = INFINITY;
-  Matrix12x6 H;
+  int best_mask = -1, n_feasible = 0;
+  int feasible_masks[16];
   for (int mask = 0; mask < (1 << k); ++mask) {
-    if (!subspaceMap(winv, arm, n, k, mask, excluded, false, H)) continue;
-    const Vector12 t = H * w;
+    // A superset of a feasible active set is never cheaper (a more constrained equality problem).
+    bool superset = false;
+    for (int f = 0; f < n_feasible; ++f) superset = superset || (mask & feasible_masks[f]) == feasible_masks[f];
+    Vector12 t;
+    if (superset || !subspaceMap(winv, arm, n, k, mask, excluded, false, nullptr, &w, &t)) continue;
     if (!t.allFinite() || (M_ * t - w).norm() > tol_w) continue;
     bool feasible = true;
     for (int c = 0; c < k; ++c) {
@@ -266,22 +274,25 @@ bool Allocator::solveConstrained(const Vector6& w, const Vector12& winv, const i
       feasible = feasible && (((mask >> c) & 1) ? std::abs(nt) <= 1e-9 * ti.norm() : nt >= -1e-12 * ti.norm());
     }
     if (!feasible) continue;
+    feasible_masks[n_feasible++] = mask;
     double cost = 0.0;
     for (int j = 0; j < 12; ++j) cost += winv[j] > 0.0 ? t[j] * t[j] / winv[j] : 0.0;
     if (cost < best) {
       best = cost;
+      best_mask = mask;
       out.t = t;
-      out.H = H;
       out.active = mask != 0;
     }
   }
-  if (best < INFINITY) return true;
-  subspaceMap(winv, arm, n, k, (1 << k) - 1, excluded, true, out.H);
+  if (best_mask >= 0) {  // the map of the active set found, for the saturation step
+    subspaceMap(winv, arm, n, k, best_mask, excluded, false, &out.H, nullptr, nullptr);
+    return true;
+  }
+  subspaceMap(winv, arm, n, k, (1 << k) - 1, excluded, true, &out.H, nullptr, nullptr);
   out.t = out.H * w;
   out.active = k > 0;
   return false;
 }
-
 void Allocator::updateTransit(const StateVector& x, const ActuatorCommand* previous, SeamState& seam) const {
   const int j = seam.transit_arm;
   if (j < 0) return;

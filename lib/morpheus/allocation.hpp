@@ -154,7 +154,7 @@ class Allocator {
   void seamSides(const Vector12& t0, const double* a_ref, int excluded, int* side, int* pick, bool* at_end) const;
   bool solveConstrained(const Vector6& w, const Vector12& winv, const int* side, int excluded, Constrained& out) const;
   bool subspaceMap(const Vector12& winv, const int* arm, const Eigen::Vector3d* n, int k, int mask, int excluded,
-                   bool pseudo_inverse, Matrix12x6& H) const;
+                   bool pseudo_inverse, Matrix12x6* H, const Vector6* w, Vector12* t) const;
   void updateTransit(const StateVector& x, const ActuatorCommand* previous, SeamState& seam) const;
   void transitCommand(const ActuatorCommand& previous, const SeamState& seam, AllocationResult& res) const;
   static void startTransit(const int* side, const bool* at_end, SeamState& seam);
