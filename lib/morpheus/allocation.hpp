@@ -41,8 +41,8 @@
 //     n = (-cos a_e, 0, sin a_e), lower end n = (cos a_e, 0, -sin a_e)); the weighted minimum
 //     norm is solved under these (at most 4) half-space constraints exactly, by enumerating the
 //     active sets. An arm coming from the middle of the range (reference more than pi/2 from both
-//     ends: the first command, or alpha walking through gimbal lock) whose direction is within
-//     seam_margin of the seam is assigned its preferred end: arms 1 and 3 alpha_max, arms 2
+//     ends: the first command, or alpha walking through gimbal lock) whose direction lies in the
+//     rear half, more than seam_margin past +-pi/2 from the middle, is assigned its preferred end: arms 1 and 3 alpha_max, arms 2
 //     and 4 alpha_min, so that when every arm sits at the seam (upside down) both signs of t_x
 //     remain, and any wrench is exact. If the constraints are infeasible (every arm at the same
 //     end) the least-squares solution with all of them active leaves a bounded residual.
