@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -52,9 +53,28 @@ namespace {
 
 const std::string kScenarios = std::string(MORPHEUS_SOURCE_DIR) + "/scenarios/";
 
-// Allocations made by `ticks` control ticks after a warm-up, with a CSV row logged every tick.
-long allocationsPerRun(const Scenario& s, long ticks, bool writer_thread = false) {
+// Ticks in which a servo arrived at an end of its range (a hard-stop impact; observe()).
+struct StopImpacts {
+  long count = 0;
+  bool at_stop[8] = {};
+  void observe(const Scenario& s, const StateVector& x) {
+    const ServoParams& sp = s.vehicle.servo;
+    for (int k = 0; k < 8; ++k) {
+      const double a = x[idx::kAlpha + k];
+      const bool now = k < 4 ? (a == sp.alpha_min || a == sp.alpha_max) : (a == sp.beta_min || a == sp.beta_max);
+      if (now && !at_stop[k]) ++count;
+      at_stop[k] = now;
+    }
+  }
+};
+
+// Allocations made by `ticks` control ticks after `warmup` ticks, with a CSV row logged every
+// tick, and the run's stop flag installed (and clear) as the command line installs it.
+long allocationsPerRun(const Scenario& s, long ticks, bool writer_thread = false, long warmup = 100,
+                       StopImpacts* impacts = nullptr) {
   Simulation sim(s);
+  static volatile std::sig_atomic_t stop_flag = 0;
+  sim.setStopFlag(&stop_flag);
   // One file per process and call: ctest runs this executable's tests as parallel processes.
   static int call = 0;
   const std::string path = (std::filesystem::temp_directory_path() /
@@ -68,10 +88,12 @@ long allocationsPerRun(const Scenario& s, long ticks, bool writer_thread = false
     for (int k = 0; k < 13; ++k) row[1 + k] = sim.state()[k];
     csv.row(row.data());
     EXPECT_TRUE(sim.integrateTick());
+    if (impacts) impacts->observe(s, sim.state());
   };
   // Warm-up: the checks above allocate nothing either, but fmt and the CSV buffer reach their
   // steady size here.
-  for (int k = 0; k < 100; ++k) tick();
+  for (long k = 0; k < warmup; ++k) tick();
+  if (impacts) impacts->count = 0;
   g_allocations = 0;
   g_counting = true;
   for (long k = 0; k < ticks; ++k) tick();
@@ -115,4 +137,26 @@ TEST(NoAllocation, ClosedLoopTicks) {
 TEST(NoAllocation, OpenLoopTicks) {
   const Scenario s = loadScenario(kScenarios + "open_loop_manoeuvre.yaml");
   EXPECT_EQ(allocationsPerRun(s, 5000), 0);
+}
+
+TEST(NoAllocation, SecondOrderServoHardStops) {
+  // The flip with second-order servos: the alpha servos leave their stops at about 1.71 s, the
+  // beta servos hit theirs (impact events) at about 1.78-1.81 s; the counted window covers both,
+  // so the event location (CVODE, ARKODE) and the projection (RK4) run while counting.
+  for (const char* method : {"cvode_adams", "cvode_bdf", "arkode_erk", "rk4"}) {
+    const Scenario s = loadScenario(kScenarios + "flip.yaml", {"vehicle.servo.response=second_order",
+                                                                std::string("integrator.method=") + method});
+    StopImpacts impacts;
+    EXPECT_EQ(allocationsPerRun(s, 400, false, 1650, &impacts), 0) << method;
+    EXPECT_GE(impacts.count, 1) << method << ": no hard-stop impact in the counted ticks (test vacuous)";
+  }
+}
+
+TEST(NoAllocation, IdealActuatorTicks) {
+  // Ideal actuators: the command snapped into the state and the momentum exchange at every tick.
+  for (const char* method : {"cvode_adams", "arkode_erk", "rk4"}) {
+    const Scenario s =
+        loadScenario(kScenarios + "flip.yaml", {"actuators.ideal=true", std::string("integrator.method=") + method});
+    EXPECT_EQ(allocationsPerRun(s, 2000), 0) << method;
+  }
 }
