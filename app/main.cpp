@@ -51,11 +51,20 @@ void printError(const std::string& what) { std::fprintf(stderr, "error: %s\n", w
 
 // Options that take a value never take the next option as it (`--out --quiet` would otherwise
 // write into a directory named "--quiet"). A value that begins with '-' is written OPTION=VALUE.
+// An empty value is refused too: CLI11 reads `--out=` as `--out` followed by its value (the next
+// argument), and an empty --out would silently mean the default directory.
 bool optionValuesOk(int argc, char** argv, std::initializer_list<std::string> valued) {
-  for (int i = 1; i + 1 < argc; ++i) {
+  for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--") break;
-    if (std::find(valued.begin(), valued.end(), arg) == valued.end()) continue;
+    const bool empty_inline = !arg.empty() && arg.back() == '=' &&
+                              std::find(valued.begin(), valued.end(), arg.substr(0, arg.size() - 1)) != valued.end();
+    const bool separate = std::find(valued.begin(), valued.end(), arg) != valued.end() && i + 1 < argc;
+    if (empty_inline || (separate && argv[i + 1][0] == '\0')) {
+      printError(fmt::format("{} needs a value, got an empty one", empty_inline ? arg.substr(0, arg.size() - 1) : arg));
+      return false;
+    }
+    if (!separate) continue;
     const std::string next = argv[i + 1];
     if (next.size() > 1 && next[0] == '-') {
       printError(fmt::format("{} needs a value, not the option '{}' (write {}=VALUE for a value that begins with '-')",

@@ -968,6 +968,28 @@ TEST(CliOptions, OptionIsNotTakenAsAValue) {
       << readFile(tmp.path() / "log");
 }
 
+// An empty value (`--out=`, `--out ''`) is an error too: CLI11 would take the next argument as the
+// value of `--out=` (writing into a directory named "--quiet"), and an empty --out would
+// silently fall back to the default directory.
+TEST(CliOptions, EmptyValueIsAnError) {
+  TempDir tmp;
+  const std::string cd = "cd " + shellQuote(tmp.path().string()) + " && " + shellQuote(kExe) + " ";
+  const fs::path log = tmp.path() / "log";
+  const std::string to_log = " >" + shellQuote(log.string()) + " 2>&1";
+  const std::string hover = shellQuote(kHover.string());
+  for (const std::string& args : {hover + " --out= --quiet --set duration=0.01", "--out= " + hover + " --quiet",
+                                  hover + " --out '' --quiet --set duration=0.01",
+                                  hover + " --set= duration=0.01 --quiet", "validate " + hover + " --set= seed=1"}) {
+    EXPECT_EQ(runBash(cd + args + to_log), 2) << args << ": " << readFile(log);
+    EXPECT_TRUE(contains(readFile(log), "needs a value")) << args << ": " << readFile(log);
+    std::vector<std::string> written;
+    for (const auto& e : fs::directory_iterator(tmp.path())) {
+      if (e.path() != log) written.push_back(e.path().filename().string());
+    }
+    EXPECT_TRUE(written.empty()) << args << ": wrote " << (written.empty() ? "" : written[0]);
+  }
+}
+
 TEST(CliHelp, HelpStatesQuietAndEveryExitCode) {
   TempDir tmp;
   const CliResult r = runSim({"--help"}, tmp);
