@@ -1,5 +1,6 @@
 #include "morpheus/scenario.hpp"
 
+#include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -204,8 +205,8 @@ void readCommandFields(MapReader& r, const Scenario& s, ActuatorCommand& cmd, bo
     for (int i = 0; i < 4; ++i) {
       if (out[i] < lo || out[i] > hi) {
         failAt(n[i], r.childPath(key) + "[" + std::to_string(i) + "]", src,
-               "angle " + std::to_string(out[i]) + " rad is outside the servo range [" + std::to_string(lo) +
-                   ", " + std::to_string(hi) + "] rad");
+               "angle " + fmt::format("{}", out[i]) + " rad is outside the servo range [" + fmt::format("{}", lo) +
+                   ", " + fmt::format("{}", hi) + "] rad");
       }
     }
   };
@@ -217,8 +218,8 @@ void readCommandFields(MapReader& r, const Scenario& s, ActuatorCommand& cmd, bo
     for (int i = 0; i < w.size(); ++i) {
       if (w[i] < ro.speed_min || w[i] > ro.speed_max) {
         failAt(on[i], r.childPath("omega") + "[" + std::to_string(i) + "]", src,
-               "rotor speed " + std::to_string(w[i]) + " rad/s is outside [speed_min, speed_max] = [" +
-                   std::to_string(ro.speed_min) + ", " + std::to_string(ro.speed_max) + "] rad/s");
+               "rotor speed " + fmt::format("{}", w[i]) + " rad/s is outside [speed_min, speed_max] = [" +
+                   fmt::format("{}", ro.speed_min) + ", " + fmt::format("{}", ro.speed_max) + "] rad/s");
       }
     }
     for (int j = 0; j < 8; ++j) cmd.omega[j] = w.size() == 4 ? w[j / 2] : w[j];
@@ -247,7 +248,7 @@ Eigen::Matrix3d readAttitude(MapReader& r) {
     const Eigen::Vector4d q = readVector(qn, r.childPath("quaternion"), src, 4);
     if (std::abs(q.norm() - 1.0) > 1e-6) {
       failAt(qn, r.childPath("quaternion"), src,
-             "expected a unit quaternion [w, x, y, z] (norm within 1e-6 of 1), got norm " + std::to_string(q.norm()));
+             "expected a unit quaternion [w, x, y, z] (norm within 1e-6 of 1), got norm " + fmt::format("{}", q.norm()));
     }
     return Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
   }
@@ -577,14 +578,14 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& s
   if (!isIntegerRatio(s.duration, 1.0 / s.control_rate)) {
     failAt(root["duration"], "duration", src,
            "the duration must be a whole number of control periods (controller.rate = " +
-               std::to_string(s.control_rate) + " Hz)");
+               fmt::format("{}", s.control_rate) + " Hz)");
   }
   if (s.output.log_rate > s.control_rate * (1 + kIntegerTol) || s.output.log_rate * s.duration < 1.0 - kIntegerTol ||
       !isIntegerRatio(s.control_rate, s.output.log_rate)) {
     const YAML::Node out = root["output"];
     const YAML::Node at = out && out.IsMap() && out["log_rate"] ? out["log_rate"] : out ? out : root;
     failAt(at, "output.log_rate", src,
-           "the log rate must divide the control rate (" + std::to_string(s.control_rate) +
+           "the log rate must divide the control rate (" + fmt::format("{}", s.control_rate) +
                " Hz) a whole number of times and give at least one interval within the duration (log_rate >= 1 / "
                "duration)");
   }

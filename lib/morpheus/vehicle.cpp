@@ -1,5 +1,6 @@
 #include "morpheus/vehicle.hpp"
 
+#include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Eigenvalues>
@@ -20,12 +21,12 @@ std::string inertiaProblem(const Eigen::Matrix3d& J) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(J);
   const Eigen::Vector3d& l = es.eigenvalues();
   if (!(l.minCoeff() > 0.0)) return "the inertia is not positive definite (principal moments " +
-                                     std::to_string(l[0]) + ", " + std::to_string(l[1]) + ", " +
-                                     std::to_string(l[2]) + " kg m^2)";
+                                     fmt::format("{}", l[0]) + ", " + fmt::format("{}", l[1]) + ", " +
+                                     fmt::format("{}", l[2]) + " kg m^2)";
   const double tol = 1e-12 * l.sum();
   if (l[0] + l[1] < l[2] - tol) {
-    return "the principal moments " + std::to_string(l[0]) + ", " + std::to_string(l[1]) + ", " +
-           std::to_string(l[2]) + " kg m^2 violate the triangle inequality I1 + I2 >= I3";
+    return "the principal moments " + fmt::format("{}", l[0]) + ", " + fmt::format("{}", l[1]) + ", " +
+           fmt::format("{}", l[2]) + " kg m^2 violate the triangle inequality I1 + I2 >= I3";
   }
   return "";
 }
@@ -75,8 +76,8 @@ void applyVehicleYaml(MapReader& r, VehicleParams& p) {
     if (!(p.rotor.speed_min < p.rotor.speed_max)) {
       const char* key = n["speed_min"] ? "speed_min" : n["speed_max"] ? "speed_max" : nullptr;
       failAt(key ? n[key] : n, key ? rr.childPath(key) : rr.path(),
-             src, "expected speed_min < speed_max, got speed_min = " + std::to_string(p.rotor.speed_min) +
-                      " rad/s, speed_max = " + std::to_string(p.rotor.speed_max) + " rad/s");
+             src, "expected speed_min < speed_max, got speed_min = " + fmt::format("{}", p.rotor.speed_min) +
+                      " rad/s, speed_max = " + fmt::format("{}", p.rotor.speed_max) + " rad/s");
     }
   }
   if (YAML::Node n = r.get("servo")) {
@@ -95,14 +96,14 @@ void applyVehicleYaml(MapReader& r, VehicleParams& p) {
       const YAML::Node at = key ? n[key] : n;
       const std::string path = key ? sr.childPath(key) : sr.path();
       if (!(lo < hi)) {
-        failAt(at, path, src, std::string("expected ") + lo_key + " < " + hi_key + ", got " + std::to_string(lo) +
-                                  " >= " + std::to_string(hi) + " rad");
+        failAt(at, path, src, std::string("expected ") + lo_key + " < " + hi_key + ", got " + fmt::format("{}", lo) +
+                                  " >= " + fmt::format("{}", hi) + " rad");
       }
       if (lo < -limit - 1e-12 || hi > limit + 1e-12) {
         const char* bad = hi > limit + 1e-12 ? hi_key : lo_key;
         failAt(n[bad] ? n[bad] : n, n[bad] ? sr.childPath(bad) : sr.path(), src,
-               std::string("the servo range must lie within ") + limit_text + " rad, got [" + std::to_string(lo) +
-                   ", " + std::to_string(hi) + "]");
+               std::string("the servo range must lie within ") + limit_text + " rad, got [" + fmt::format("{}", lo) +
+                   ", " + fmt::format("{}", hi) + "]");
       }
     };
     rangeCheck("alpha_min", "alpha_max", p.servo.alpha_min, p.servo.alpha_max, M_PI, "[-pi, pi]");

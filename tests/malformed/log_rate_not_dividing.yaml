@@ -1,4 +1,4 @@
-# expect: 'output.log_rate': the log rate must divide the control rate
+# expect: 'output.log_rate': the log rate must divide the control rate (1000 Hz)
 # at: log_rate_not_dividing.yaml:11:13
 name: m
 duration: 1.0

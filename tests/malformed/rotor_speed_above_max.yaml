@@ -1,4 +1,4 @@
-# expect: 'controller.schedule[0].omega[1]': rotor speed 1200.000000 rad/s is outside [speed_min, speed_max]
+# expect: 'controller.schedule[0].omega[1]': rotor speed 1200 rad/s is outside [speed_min, speed_max]
 # at: rotor_speed_above_max.yaml:8:70
 name: m
 duration: 1.0

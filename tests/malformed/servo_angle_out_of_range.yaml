@@ -1,4 +1,4 @@
-# expect: 'controller.schedule[1].beta[2]': angle 2.000000 rad is outside the servo range
+# expect: 'controller.schedule[1].beta[2]': angle 2 rad is outside the servo range
 # at: servo_angle_out_of_range.yaml:9:29
 name: m
 duration: 1.0
