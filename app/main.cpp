@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "morpheus/output.hpp"
-#include "morpheus/scenario.hpp"
-#include "morpheus/simulation.hpp"
-#include "morpheus/yaml_reader.hpp"
+#include "morpheus/io/output.hpp"
+#include "morpheus/scenario/scenario.hpp"
+#include "morpheus/sim/simulation.hpp"
+#include "morpheus/io/yaml_reader.hpp"
 
 namespace fs = std::filesystem;
 using namespace morpheus;

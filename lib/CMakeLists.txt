@@ -1,16 +1,16 @@
 add_library(morpheus
-  morpheus/yaml_reader.cpp
-  morpheus/vehicle.cpp
-  morpheus/dynamics.cpp
-  morpheus/actuator_flow.cpp
-  morpheus/nvector_ops.cpp
-  morpheus/integrator.cpp
-  morpheus/scenario.cpp
-  morpheus/simulation.cpp
-  morpheus/output.cpp
-  morpheus/controller.cpp
-  morpheus/allocation.cpp
-  morpheus/trajectory.cpp
+  morpheus/io/yaml_reader.cpp
+  morpheus/model/vehicle.cpp
+  morpheus/model/dynamics.cpp
+  morpheus/model/actuator_flow.cpp
+  morpheus/integrate/nvector_ops.cpp
+  morpheus/integrate/integrator.cpp
+  morpheus/scenario/scenario.cpp
+  morpheus/sim/simulation.cpp
+  morpheus/io/output.cpp
+  morpheus/control/controller.cpp
+  morpheus/control/allocation.cpp
+  morpheus/control/trajectory.cpp
 )
 target_include_directories(morpheus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(morpheus PRIVATE ${MORPHEUS_WARNINGS})

@@ -28,3 +28,7 @@ if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
   target_compile_definitions(morpheus_noalloc_tests PRIVATE MORPHEUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(morpheus_noalloc_tests DISCOVERY_TIMEOUT 60)
 endif()
+
+# The library's folders are layers: no include reaches up (tests/check_layers.py).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME LibraryLayers COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py)

@@ -12,9 +12,9 @@
 #include <random>
 #include <vector>
 
-#include "morpheus/actuator_flow.hpp"
-#include "morpheus/dynamics.hpp"
-#include "morpheus/integrator.hpp"
+#include "morpheus/model/actuator_flow.hpp"
+#include "morpheus/model/dynamics.hpp"
+#include "morpheus/integrate/integrator.hpp"
 
 using namespace morpheus;
 

@@ -1,4 +1,4 @@
-// Control allocation (lib/morpheus/allocation.cpp): the pseudo-inverse against the paper's closed
+// Control allocation (lib/morpheus/control/allocation.cpp): the pseudo-inverse against the paper's closed
 // form and an independent SVD / complete-orthogonal-decomposition pseudo-inverse, the
 // minimum-norm property, the per-arm inverse kinematics against the paper's piecewise formula,
 // the nearest-solution choice under restricted servo ranges, saturation and the gimbal-lock
@@ -10,8 +10,8 @@
 #include <cmath>
 #include <random>
 
-#include "morpheus/allocation.hpp"
-#include "morpheus/dynamics.hpp"
+#include "morpheus/control/allocation.hpp"
+#include "morpheus/model/dynamics.hpp"
 
 using namespace morpheus;
 

@@ -24,7 +24,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "morpheus/simulation.hpp"
+#include "morpheus/sim/simulation.hpp"
 
 namespace fs = std::filesystem;
 
@@ -1005,8 +1005,8 @@ TEST(CliHelp, HelpStatesQuietAndEveryExitCode) {
 // The README's key tables are the reader's own (scenarioKeys, vehicleKeys: the ranges it checks),
 // and every morpheus-sim command in a README code block runs with the exit code it documents.
 
-#include "morpheus/scenario.hpp"
-#include "morpheus/yaml_reader.hpp"
+#include "morpheus/scenario/scenario.hpp"
+#include "morpheus/io/yaml_reader.hpp"
 
 namespace {
 

@@ -7,8 +7,8 @@
 #include <cstdio>
 #include <random>
 
-#include "morpheus/controller.hpp"
-#include "morpheus/trajectory.hpp"
+#include "morpheus/control/controller.hpp"
+#include "morpheus/control/trajectory.hpp"
 #include "test_util.hpp"
 
 using namespace morpheus;

@@ -1,4 +1,4 @@
-// Rigid-body and wrench-map properties of lib/morpheus/dynamics.cpp, against closed forms,
+// Rigid-body and wrench-map properties of lib/morpheus/model/dynamics.cpp, against closed forms,
 // conservation laws and an independent per-rotor computation.
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <random>
 
-#include "morpheus/dynamics.hpp"
+#include "morpheus/model/dynamics.hpp"
 #include "test_util.hpp"
 
 using namespace morpheus;

@@ -9,7 +9,7 @@
 #include <cstdio>
 #include <random>
 
-#include "morpheus/controller.hpp"
+#include "morpheus/control/controller.hpp"
 #include "test_util.hpp"
 
 using namespace morpheus;

@@ -12,9 +12,9 @@
 
 #include <unistd.h>
 
-#include "morpheus/output.hpp"
-#include "morpheus/scenario.hpp"
-#include "morpheus/simulation.hpp"
+#include "morpheus/io/output.hpp"
+#include "morpheus/scenario/scenario.hpp"
+#include "morpheus/sim/simulation.hpp"
 
 extern "C" {
 void* __libc_malloc(std::size_t);

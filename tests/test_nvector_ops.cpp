@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "morpheus/nvector_ops.hpp"
+#include "morpheus/integrate/nvector_ops.hpp"
 
 namespace {
 

@@ -21,9 +21,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "morpheus/output.hpp"
-#include "morpheus/scenario.hpp"
-#include "morpheus/simulation.hpp"
+#include "morpheus/io/output.hpp"
+#include "morpheus/scenario/scenario.hpp"
+#include "morpheus/sim/simulation.hpp"
 
 using namespace morpheus;
 namespace fs = std::filesystem;

@@ -3,8 +3,8 @@
 
 #include <vector>
 
-#include "morpheus/scenario.hpp"
-#include "morpheus/simulation.hpp"
+#include "morpheus/scenario/scenario.hpp"
+#include "morpheus/sim/simulation.hpp"
 
 namespace morpheus::test {
 

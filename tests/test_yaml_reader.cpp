@@ -1,8 +1,8 @@
-// Unit tests of the strict YAML readers (lib/morpheus/yaml_reader.hpp): every error is an
+// Unit tests of the strict YAML readers (lib/morpheus/io/yaml_reader.hpp): every error is an
 // InputError naming FILE:LINE:COL (1-based) and the dotted key path.
-#include "morpheus/yaml_reader.hpp"
+#include "morpheus/io/yaml_reader.hpp"
 
-#include "morpheus/scenario.hpp"
+#include "morpheus/scenario/scenario.hpp"
 
 #include <gtest/gtest.h>
 #include <stdlib.h>

@@ -4,7 +4,7 @@
 #   bash tools/fuzz.sh [SECONDS]     # default 60 s per fuzzer
 #
 # Builds build/fuzz/fuzz_scenario and build/fuzz/fuzz_vehicle from tests/fuzz/*.cpp and the
-# lib/morpheus/*.cpp sources, seeds build/fuzz/corpus_scenario and build/fuzz/corpus_vehicle from
+# lib/morpheus/*/*.cpp sources, seeds build/fuzz/corpus_scenario and build/fuzz/corpus_vehicle from
 # scenarios/*.yaml, scenarios/vehicles/*.yaml, tests/malformed/**/*.yaml and tests/fuzz/seeds/*.yaml
 # (short runnable scenarios; the corpora persist between runs), then runs each fuzzer for SECONDS. Prints libFuzzer's "Done N runs" line per
 # fuzzer. Findings (crash, sanitizer report, non-InputError exception, timeout > 10 s, RSS > 4 GB)
@@ -61,10 +61,10 @@ export -f compile_one
 export NEWEST_HEADER="$newest_header" CXX ROOT
 
 objs=()
-for src in "$ROOT"/lib/morpheus/*.cpp; do
+for src in "$ROOT"/lib/morpheus/*/*.cpp; do
   objs+=("$OUT/obj/$(basename "${src%.cpp}").o")
 done
-printf '%s\n' "$ROOT"/lib/morpheus/*.cpp |
+printf '%s\n' "$ROOT"/lib/morpheus/*/*.cpp |
   xargs -P "$JOBS" -I{} bash -c 'src="$1"; shift; compile_one "$src" "'"$OUT"'/obj/$(basename "${src%.cpp}").o" "$@"' _ {} \
     -fsanitize=fuzzer-no-link "${CXXFLAGS[@]}"
 

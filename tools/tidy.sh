@@ -7,5 +7,5 @@ cd "$(dirname "$0")/.."
 # One clang-tidy per file, as many at once as there are CPUs (xargs exits non-zero if any
 # finds something). GCC-only flags in the compile database are unknown to clang-tidy: dropped
 # quietly.
-ls lib/morpheus/*.cpp app/*.cpp |
+ls lib/morpheus/*/*.cpp app/*.cpp |
   xargs -P "$(nproc)" -n 1 clang-tidy -p build --quiet --extra-arg=-Wno-unknown-warning-option

@@ -1,5 +1,5 @@
 # MorphEUS default vehicle. Every number is SI; frames: body B (x forward, y left, z up),
-# origin at the centre of mass. These are the built-in defaults of morpheus-sim (lib/morpheus/vehicle.hpp);
+# origin at the centre of mass. These are the built-in defaults of morpheus-sim (lib/morpheus/model/vehicle.hpp);
 # where each number comes from is in docs/vehicle-parameters.md.
 name: morpheus-default
 mass: 3.0                      # kg

@@ -24,14 +24,14 @@
 #include <unistd.h>
 #include <vector>
 
-#include "morpheus/actuator_flow.hpp"
-#include "morpheus/allocation.hpp"
-#include "morpheus/controller.hpp"
-#include "morpheus/dynamics.hpp"
-#include "morpheus/integrator.hpp"
-#include "morpheus/output.hpp"
-#include "morpheus/trajectory.hpp"
-#include "morpheus/vehicle.hpp"
+#include "morpheus/model/actuator_flow.hpp"
+#include "morpheus/control/allocation.hpp"
+#include "morpheus/control/controller.hpp"
+#include "morpheus/model/dynamics.hpp"
+#include "morpheus/integrate/integrator.hpp"
+#include "morpheus/io/output.hpp"
+#include "morpheus/control/trajectory.hpp"
+#include "morpheus/model/vehicle.hpp"
 
 namespace {
 

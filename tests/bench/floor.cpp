@@ -28,11 +28,11 @@
 #include <string>
 #include <vector>
 
-#include "morpheus/allocation.hpp"
-#include "morpheus/controller.hpp"
-#include "morpheus/dynamics.hpp"
-#include "morpheus/scenario.hpp"
-#include "morpheus/simulation.hpp"
+#include "morpheus/control/allocation.hpp"
+#include "morpheus/control/controller.hpp"
+#include "morpheus/model/dynamics.hpp"
+#include "morpheus/scenario/scenario.hpp"
+#include "morpheus/sim/simulation.hpp"
 
 using namespace morpheus;
 namespace fs = std::filesystem;

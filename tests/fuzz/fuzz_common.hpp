@@ -17,9 +17,9 @@
 #include <string>
 #include <typeinfo>
 
-#include "morpheus/scenario.hpp"
-#include "morpheus/simulation.hpp"
-#include "morpheus/yaml_reader.hpp"
+#include "morpheus/scenario/scenario.hpp"
+#include "morpheus/sim/simulation.hpp"
+#include "morpheus/io/yaml_reader.hpp"
 
 #ifndef MORPHEUS_SOURCE_DIR
 #define MORPHEUS_SOURCE_DIR "."

@@ -1,4 +1,4 @@
-#include "morpheus/allocation.hpp"
+#include "morpheus/control/allocation.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>

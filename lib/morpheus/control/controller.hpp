@@ -15,7 +15,7 @@
 
 #include <Eigen/Core>
 
-#include "morpheus/dynamics.hpp"
+#include "morpheus/model/dynamics.hpp"
 
 namespace morpheus {
 

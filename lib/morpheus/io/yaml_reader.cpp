@@ -1,4 +1,4 @@
-#include "morpheus/yaml_reader.hpp"
+#include "morpheus/io/yaml_reader.hpp"
 
 #include <yaml-cpp/yaml.h>
 

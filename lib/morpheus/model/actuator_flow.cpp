@@ -1,4 +1,4 @@
-#include "morpheus/actuator_flow.hpp"
+#include "morpheus/model/actuator_flow.hpp"
 
 #include <cmath>
 

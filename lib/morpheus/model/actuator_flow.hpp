@@ -25,8 +25,8 @@
 // keep the full 37-state integration). Nothing here allocates.
 #pragma once
 
-#include "morpheus/dynamics.hpp"
-#include "morpheus/small_angle.hpp"
+#include "morpheus/model/dynamics.hpp"
+#include "morpheus/model/small_angle.hpp"
 
 namespace morpheus {
 

@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "morpheus/allocation.hpp"
-#include "morpheus/controller.hpp"
-#include "morpheus/dynamics.hpp"
-#include "morpheus/integrator.hpp"
-#include "morpheus/scenario.hpp"
+#include "morpheus/control/allocation.hpp"
+#include "morpheus/control/controller.hpp"
+#include "morpheus/model/dynamics.hpp"
+#include "morpheus/integrate/integrator.hpp"
+#include "morpheus/scenario/scenario.hpp"
 
 namespace morpheus {
 

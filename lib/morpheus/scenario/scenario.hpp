@@ -8,12 +8,12 @@
 #include <string>
 #include <vector>
 
-#include "morpheus/allocation.hpp"
-#include "morpheus/controller.hpp"
-#include "morpheus/dynamics.hpp"
-#include "morpheus/trajectory.hpp"
-#include "morpheus/integrator.hpp"
-#include "morpheus/vehicle.hpp"
+#include "morpheus/control/allocation.hpp"
+#include "morpheus/control/controller.hpp"
+#include "morpheus/model/dynamics.hpp"
+#include "morpheus/control/trajectory.hpp"
+#include "morpheus/integrate/integrator.hpp"
+#include "morpheus/model/vehicle.hpp"
 
 namespace morpheus {
 

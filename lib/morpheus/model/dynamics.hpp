@@ -73,7 +73,7 @@
 #include <Eigen/Geometry>
 #include <array>
 
-#include "morpheus/vehicle.hpp"
+#include "morpheus/model/vehicle.hpp"
 
 namespace morpheus {
 

@@ -1,6 +1,6 @@
-#include "morpheus/dynamics.hpp"
+#include "morpheus/model/dynamics.hpp"
 
-#include "morpheus/small_angle.hpp"
+#include "morpheus/model/small_angle.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "morpheus/scenario.hpp"
+#include "morpheus/scenario/scenario.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -9,7 +9,7 @@
 
 #include <fmt/format.h>
 
-#include "morpheus/yaml_reader.hpp"
+#include "morpheus/io/yaml_reader.hpp"
 
 namespace morpheus {
 
@@ -712,7 +712,7 @@ std::vector<KeySpec> topAndStateKeys() {
             "true: servos and rotors follow their commands instantly at each tick; the body takes up the "
             "impulse -dh of each jump of the rotors' angular momentum h_B (w_B jumps by -J^-1 dh, the limit of the "
             "lags as their time constants go to 0), so total angular momentum is continuous "
-            "(`lib/morpheus/dynamics.hpp`); in closed loop both rotors of an arm run at one speed and h_B = 0"),
+            "(`lib/morpheus/model/dynamics.hpp`); in closed loop both rotors of an arm run at one speed and h_B = 0"),
       plain(K::kMap, "actuators.servo", "map", "the vehicle's",
             "override the vehicle's `servo.response`, `servo.time_constant`, `servo.natural_frequency`, "
             "`servo.damping` (ranges as in the vehicle table)"),

@@ -1,4 +1,4 @@
-#include "morpheus/nvector_ops.hpp"
+#include "morpheus/integrate/nvector_ops.hpp"
 
 #include <nvector/nvector_serial.h>
 

@@ -13,7 +13,7 @@
 #include <Eigen/Geometry>
 #include <vector>
 
-#include "morpheus/controller.hpp"
+#include "morpheus/control/controller.hpp"
 
 namespace morpheus {
 

@@ -16,8 +16,8 @@
 #include <memory>
 #include <string>
 
-#include "morpheus/actuator_flow.hpp"
-#include "morpheus/dynamics.hpp"
+#include "morpheus/model/actuator_flow.hpp"
+#include "morpheus/model/dynamics.hpp"
 
 namespace morpheus {
 

@@ -1,4 +1,4 @@
-#include "morpheus/vehicle.hpp"
+#include "morpheus/model/vehicle.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -6,7 +6,7 @@
 #include <cmath>
 #include <utility>
 
-#include "morpheus/yaml_reader.hpp"
+#include "morpheus/io/yaml_reader.hpp"
 
 namespace morpheus {
 

@@ -1,4 +1,4 @@
-#include "morpheus/trajectory.hpp"
+#include "morpheus/control/trajectory.hpp"
 
 #include <algorithm>
 #include <cmath>

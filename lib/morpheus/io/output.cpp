@@ -1,4 +1,4 @@
-#include "morpheus/output.hpp"
+#include "morpheus/io/output.hpp"
 
 #include <fmt/compile.h>
 #include <fmt/format.h>

@@ -58,7 +58,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
-#include "morpheus/dynamics.hpp"
+#include "morpheus/model/dynamics.hpp"
 
 namespace morpheus {
 

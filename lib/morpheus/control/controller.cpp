@@ -1,4 +1,4 @@
-#include "morpheus/controller.hpp"
+#include "morpheus/control/controller.hpp"
 
 #include <cmath>
 

@@ -1,6 +1,6 @@
-#include "morpheus/integrator.hpp"
+#include "morpheus/integrate/integrator.hpp"
 
-#include "morpheus/nvector_ops.hpp"
+#include "morpheus/integrate/nvector_ops.hpp"
 
 #include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>

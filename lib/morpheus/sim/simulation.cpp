@@ -1,4 +1,4 @@
-#include "morpheus/simulation.hpp"
+#include "morpheus/sim/simulation.hpp"
 
 #include <fmt/format.h>
 
@@ -14,7 +14,7 @@
 #include <sched.h>
 #include <signal.h>
 
-#include "morpheus/output.hpp"
+#include "morpheus/io/output.hpp"
 
 namespace morpheus {
 
