@@ -330,37 +330,44 @@ bool Integrator::keepsHistoryAcrossInputChanges() const {
 bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, StateVector& x) {
   ++stats_.ticks;
   stopped_ = false;
-  if (config_.method == IntegratorMethod::kRk4) {
-    const int n = config_.substeps;
-    const double h = (t1 - t0) / n;
-    StateVector k1, k2, k3, k4, tmp;
-    // The gimbal angles' sines and cosines once per step; the stages, a fraction of a step away,
-    // get theirs by angle addition (gimbalTrigFrom: the same values to rounding).
-    GimbalTrig g0, g;
-    for (int s = 0; s < n; ++s) {
-      gimbalTrig(x.data(), g0);
-      rhs(model_, cmd, x.data(), k1.data(), nullptr, &g0);
-      tmp = x + 0.5 * h * k1;
-      gimbalTrigFrom(tmp.data(), x.data(), g0, g);
-      rhs(model_, cmd, tmp.data(), k2.data(), nullptr, &g);
-      tmp = x + 0.5 * h * k2;
-      gimbalTrigFrom(tmp.data(), x.data(), g0, g);
-      rhs(model_, cmd, tmp.data(), k3.data(), nullptr, &g);
-      tmp = x + h * k3;
-      gimbalTrigFrom(tmp.data(), x.data(), g0, g);
-      rhs(model_, cmd, tmp.data(), k4.data(), nullptr, &g);
-      x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-      // Second-order servo constraints: the step may cross a stop or the rate limit (its stages
-      // straddle the kink); project onto the constraint set, the impact at the step's end.
-      projectServoStates(model_, x.data());
-    }
-    stats_.steps += n;
-    stats_.rhs_evals += 4L * n;
-    return true;
-  }
-
+  if (config_.method == IntegratorMethod::kRk4) return advanceRk4(t0, t1, cmd, x);
   if (erk_) return advanceErk(t0, t1, cmd, x);
+  return advanceCvode(t0, t1, cmd, x);
+}
 
+// Fixed-step RK4 on the full state: `substeps` steps per tick.
+bool Integrator::advanceRk4(double t0, double t1, const ActuatorCommand& cmd, StateVector& x) {
+  const int n = config_.substeps;
+  const double h = (t1 - t0) / n;
+  StateVector k1, k2, k3, k4, tmp;
+  // The gimbal angles' sines and cosines once per step; the stages, a fraction of a step away,
+  // get theirs by angle addition (gimbalTrigFrom: the same values to rounding).
+  GimbalTrig g0, g;
+  for (int s = 0; s < n; ++s) {
+    gimbalTrig(x.data(), g0);
+    rhs(model_, cmd, x.data(), k1.data(), nullptr, &g0);
+    tmp = x + 0.5 * h * k1;
+    gimbalTrigFrom(tmp.data(), x.data(), g0, g);
+    rhs(model_, cmd, tmp.data(), k2.data(), nullptr, &g);
+    tmp = x + 0.5 * h * k2;
+    gimbalTrigFrom(tmp.data(), x.data(), g0, g);
+    rhs(model_, cmd, tmp.data(), k3.data(), nullptr, &g);
+    tmp = x + h * k3;
+    gimbalTrigFrom(tmp.data(), x.data(), g0, g);
+    rhs(model_, cmd, tmp.data(), k4.data(), nullptr, &g);
+    x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    // Second-order servo constraints: the step may cross a stop or the rate limit (its stages
+    // straddle the kink); project onto the constraint set, the impact at the step's end.
+    projectServoStates(model_, x.data());
+  }
+  stats_.steps += n;
+  stats_.rhs_evals += 4L * n;
+  return true;
+}
+
+// CVODE over one tick: continue the history or restart, then step to t1 (one step at a time,
+// with the servo events checked, when second-order servos are in use).
+bool Integrator::advanceCvode(double t0, double t1, const ActuatorCommand& cmd, StateVector& x) {
   Cvode& c = *cvode_;
   double* y = N_VGetArrayPointer(c.y);
   // Continue CVODE's history when nothing jumped: t0 where the last tick ended, the state as

@@ -100,6 +100,8 @@ class Integrator {
   struct Cvode;
   struct Erk;
   bool advanceErk(double t0, double t1, const ActuatorCommand& cmd, StateVector& x);
+  bool advanceRk4(double t0, double t1, const ActuatorCommand& cmd, StateVector& x);
+  bool advanceCvode(double t0, double t1, const ActuatorCommand& cmd, StateVector& x);
   void addCvodeStats();  // add CVODE's counters since the last call (or reinit) to stats_
   const Model& model_;
   IntegratorConfig config_;
