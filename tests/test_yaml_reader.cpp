@@ -294,7 +294,7 @@ class YamlLoadFile : public ::testing::Test {
   }
   std::string write(const std::string& name, const std::string& text) {
     const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
+    std::ofstream(p, std::ios::binary) << text;
     return p.string();
   }
   fs::path dir_;
@@ -359,24 +359,8 @@ TEST(YamlNearest, PicksTheClosestOrNothing) {
 
 namespace {
 
-class ScenarioFiles : public ::testing::Test {
- protected:
-  void SetUp() override {
-    std::string tmpl = "/tmp/morpheus_scn_XXXXXX";
-    ASSERT_NE(mkdtemp(tmpl.data()), nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::string write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p, std::ios::binary) << text;
-    return p.string();
-  }
-  fs::path dir_;
-};
+// Temporary files as in YamlLoadFile (written in binary mode: the encoding tests write raw bytes).
+class ScenarioFiles : public YamlLoadFile {};
 
 const char* const kOpenLoop =
     "duration: 1.0\n"
