@@ -1080,3 +1080,61 @@ TEST(CliSchema, EveryReadmeCommandExitsAsDocumented) {
     std::printf("README command (exit %d): %s\n", code, cmd.c_str());
   }
 }
+
+// ---- the alpha seam through the CLI: allocator.seam keys, the `transit` column, seam_transits ----
+
+// Pitched 1.5 rad towards a setpoint pitched 3.1 rad: every arm's alpha walks to the same end,
+// so one arm must cross the seam (tests/test_inverted.cpp). The CSV's `transit` column names it
+// in one interval of at least 2 pi / (rate_max dt) = 629 ticks (logged at every tick), and
+// summary.json's seam_transits counts the intervals.
+TEST(CliSeam, TransitColumnAndMetricAgree) {
+  TempDir tmp;
+  const fs::path scn = tmp.path() / "pitch.yaml";
+  std::ofstream(scn) << "name: pitch\nduration: 6.0\n"
+                        "initial_state: {position: [0, 0, 1], rpy: [0, 1.5, 0]}\n"
+                        "controller: {type: geometric}\n"
+                        "trajectory: {type: setpoints, points: [{t: 0, position: [0, 0, 1], rpy: [0, 3.1, 0]}]}\n"
+                        "output: {log_rate: 1000}\n";
+  const fs::path out = tmp.path() / "out";
+  const CliResult r = runSim({scn.string(), "--out", out.string(), "--quiet"}, tmp);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::vector<std::string> rows = lines(readFile(out / "trajectory.csv"));
+  const std::vector<std::string> header = split(rows.at(0), ",");
+  const auto col = std::find(header.begin(), header.end(), "transit");
+  ASSERT_NE(col, header.end());
+  const size_t c = static_cast<size_t>(col - header.begin());
+  int intervals = 0, prev = 0;
+  long run = 0, shortest = 1L << 40;
+  for (size_t i = 1; i < rows.size(); ++i) {
+    const int arm = std::stoi(split(rows[i], ",").at(c));
+    ASSERT_GE(arm, 0);
+    ASSERT_LE(arm, 4);
+    if (arm != 0 && arm != prev) {
+      ++intervals;
+      run = 0;
+    }
+    if (arm != 0) ++run;
+    if (arm == 0 && prev != 0) shortest = std::min(shortest, run);
+    prev = arm;
+  }
+  EXPECT_GE(intervals, 1);
+  EXPECT_GE(shortest, 629);
+  const nlohmann::json j = nlohmann::json::parse(readFile(out / "summary.json"));
+  EXPECT_EQ(j["metrics"]["seam_transits"].get<double>(), intervals);
+}
+
+// allocator.seam.guard=false restores the nearest-solution IK: upside down 1 cm off along x the
+// shipped scenario's expectations then fail (the vehicle is lost), with the guard they hold.
+TEST(CliSeam, GuardOffLosesTheInvertedHover) {
+  TempDir tmp;
+  const std::string scn = (kScenarioDir / "inverted_hover.yaml").string();
+  const CliResult on = runSim({scn, "--out", (tmp.path() / "on").string(), "--quiet"}, tmp);
+  EXPECT_EQ(on.code, 0) << on.output;
+  const CliResult off =
+      runSim({scn, "--out", (tmp.path() / "off").string(), "--quiet", "--set", "allocator.seam.guard=false"}, tmp);
+  EXPECT_EQ(off.code, 1) << off.output;
+  EXPECT_TRUE(contains(off.output, "expectation failed: max_ep")) << off.output;
+  const CliResult bad = runSim({scn, "--out", (tmp.path() / "bad").string(), "--set", "allocator.seam.margin=2"}, tmp);
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_TRUE(contains(bad.output, "allocator.seam.margin")) << bad.output;
+}

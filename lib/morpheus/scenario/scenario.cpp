@@ -458,6 +458,12 @@ void readAllocator(MapReader& top, Scenario& s) {
       failAt(g, gr.path(), src, "expected 0 < blend_start < blend_full <= pi/2 rad");
     }
   }
+  if (YAML::Node g = r.get("seam")) {
+    MapReader gr(g, r.childPath("seam"), src);
+    gr.boolean("guard", s.allocator.seam_guard);
+    gr.ranged("margin", s.allocator.seam_margin, key("allocator.seam.margin"));
+    gr.finish();
+  }
   r.finish();
 }
 
@@ -675,7 +681,7 @@ const std::vector<std::string>& openLoopMetricNames() {
 const std::vector<std::string>& closedLoopMetricNames() {
   static const std::vector<std::string> names = {"max_psi",  "max_theta",   "rms_ep",       "max_ep",
                                                  "final_ep", "final_psi",   "final_theta",  "max_residual",
-                                                 "saturated_fraction"};
+                                                 "saturated_fraction", "seam_transits"};
   return names;
 }
 
@@ -780,6 +786,13 @@ std::vector<KeySpec> controlKeys() {
            "(0, pi/2] rad"),
       number("allocator.gimbal_lock.penalty", 1.0, 1e8, "", d.allocator.lock_penalty,
              "weight on a locked arm's x thrust component"),
+      plain(K::kBool, "allocator.seam.guard", "bool", d.allocator.seam_guard ? "true" : "false",
+            "at the ends of the alpha range (upside down with the default ranges): hold arms on their side with "
+            "redistribution, preferred ends, one-arm transits with the thrust off (`docs/control.md`, \"The alpha "
+            "seam\"); false: the nearest in-range IK solution, which may command a full sweep"),
+      note(openBelow(number("allocator.seam.margin", 0.0, 1.0, "rad", d.allocator.seam_margin,
+                            "an arm whose alpha command is this close to a range end is held on its side")),
+           "(0, 1] rad"),
   };
 }
 
@@ -834,7 +847,7 @@ std::vector<KeySpec> limitsAndOutputKeys() {
       "`final_px`, `final_py`, `final_pz`, `min_pz`, `max_pz` (m); geometric only, sampled at the control ticks: "
       "`max_psi`, `final_psi` (Psi, no unit), `max_theta`, `final_theta` (attitude error angle, rad), `max_ep`, "
       "`rms_ep`, `final_ep` (m), `max_residual` (allocation residual, N and N m), `saturated_fraction` (share of "
-      "ticks)";
+      "ticks), `seam_transits` (transits begun, see `allocator.seam`)";
   return {
       openBelow(number("limits.max_position", 0.0, inf, "m", d.limits.max_position,
                        "divergence bound on |p_W| (exit 3)")),

@@ -123,7 +123,8 @@ std::vector<std::string> csvColumns(const Scenario& s) {
                                 "qz", "wx", "wy", "wz", "fx", "fy", "fz", "tx", "ty", "tz"};
   if (s.mode == Scenario::ControlMode::kGeometric) {
     for (const char* k : {"px_d", "py_d", "pz_d", "qw_d", "qx_d", "qy_d", "qz_d", "ep", "psi", "theta", "fx_cmd",
-                          "fy_cmd", "fz_cmd", "tx_cmd", "ty_cmd", "tz_cmd", "residual", "saturated", "lock_blend"}) {
+                          "fy_cmd", "fz_cmd", "tx_cmd", "ty_cmd", "tz_cmd", "residual", "saturated", "lock_blend",
+                          "transit"}) {
       c.emplace_back(k);
     }
   }
@@ -209,6 +210,7 @@ int fillRow(const Simulation& sim, double* row) {
     row[n++] = sim.allocation().residual;
     row[n++] = sim.allocation().saturated ? 1.0 : 0.0;
     row[n++] = sim.allocation().lock_blend;
+    row[n++] = static_cast<double>(sim.allocation().transit_arm + 1);  // 0: none
   }
   for (int i = 0; i < 4; ++i) {
     const double wu = x[idx::kOmega + 2 * i], wl = x[idx::kOmega + 2 * i + 1];
@@ -364,6 +366,8 @@ std::map<std::string, double> metricValues(const Simulation& sim, const Metrics&
     values["final_theta"] = sim.errors().theta;
     values["max_residual"] = m.max_residual;
     values["saturated_fraction"] = m.ticks ? double(m.saturated) / double(m.ticks) : 0.0;
+    // Transits begun: those completed and the one under way, if any.
+    values["seam_transits"] = static_cast<double>(sim.seam().transits + (sim.seam().transit_arm >= 0 ? 1 : 0));
   }
   return values;
 }
