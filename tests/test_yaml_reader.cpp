@@ -507,7 +507,9 @@ TEST_F(ScenarioFiles, EveryRangedKeyRejectsSubnormalsWhereItsRangeExcludesThem) 
     const bool closed_loop = path.rfind("allocator.", 0) == 0;
     const std::string arg = path + "=1e-310";
     const std::string msg = errorOf([&] { morpheus::loadScenario(closed_loop ? geometric : open_loop, {arg}); });
-    EXPECT_TRUE(contains(msg, "'" + path + "': expected a number in " + morpheus::rangeText(k) + ", got 1e-310"))
+    const std::string expected = std::string("expected ") + (k.zero_allowed ? "0 or " : "") + "a number in " +
+                                 morpheus::rangeText(k, false);
+    EXPECT_TRUE(contains(msg, "'" + path + "': " + expected + ", got 1e-310"))
         << arg << ": " << msg;
   };
   int checked = 0;

@@ -26,6 +26,14 @@ constexpr double kTransitSettle = 0.02;  // rad, a transit ends when the servo i
 
 bool inRange(double v, double lo, double hi) { return v >= lo - kAngleTol && v <= hi + kAngleTol; }
 
+// d wrapped into [-pi, pi], for |d| <= 2 pi: the difference of two angles in [-pi, pi] (servo
+// ranges and atan2 results). A branch instead of std::remainder, which was 5.5 % of a closed-loop
+// hover's instructions (callgrind), spent in the seam check at every tick.
+double wrapPi(double d) { return d > M_PI ? d - 2.0 * M_PI : d < -M_PI ? d + 2.0 * M_PI : d; }
+
+// The alpha that points the thrust at azimuth a_star, reached from a_ref the short way.
+double shortWay(double a_ref, double a_star) { return a_ref + wrapPi(a_star - a_ref); }
+
 }  // namespace
 
 Vector12 closedFormAllocation(double lx, double ly, const Vector6& w) {
@@ -108,7 +116,7 @@ void Allocator::inverseKinematics(const Eigen::Vector3d& t, double a0, double b0
     // this a rounding-level clamp; it is the safety net).
     // (a_short may also be in range by the angle tolerance while its 2 pi sibling the loop saw
     // was not: a direction on the seam itself.)
-    const double a_short = a_pick + std::remainder(a_star - a_pick, 2.0 * M_PI);
+    const double a_short = shortWay(a_pick, a_star);
     if (best == INFINITY || std::abs(a_best - a_pick) > M_PI + 1e-9) {
       a_best = a_short;
       b_best = b_star;
@@ -173,21 +181,24 @@ void Allocator::seamSides(const Vector12& t0, const double* a_ref, int excluded,
     const double up = sv.alpha_max - a_ref[i], lo = a_ref[i] - sv.alpha_min;
     const Eigen::Vector3d ti = t0.segment<3>(3 * i);
     const bool has_dir = ti.x() * ti.x() + ti.z() * ti.z() > 1e-18;
-    const double a_star = std::atan2(ti.x(), ti.z());
-    const double a_short = a_ref[i] + std::remainder(a_star - a_ref[i], 2.0 * M_PI);
     if (up <= m || lo <= m) {  // (a) at an end: hold that side
       side[i] = up <= lo ? +1 : -1;
       at_end[i] = true;
-    } else if (has_dir && (a_short > sv.alpha_max || a_short < sv.alpha_min)) {  // (b) the short way crosses an end
+      continue;
+    }
+    if (!has_dir) continue;
+    const double a_star = std::atan2(ti.x(), ti.z());
+    const double a_short = shortWay(a_ref[i], a_star);
+    if (a_short > sv.alpha_max || a_short < sv.alpha_min) {  // (b) the short way crosses an end
       side[i] = a_short > sv.alpha_max ? +1 : -1;
-    } else if (has_dir && up > M_PI / 2 && lo > M_PI / 2) {
+    } else if (up > M_PI / 2 && lo > M_PI / 2) {
       // (c) From the middle of the range to a direction clearly nearer an end (by the margin)
       // than the middle: go to the preferred end when both ends are as near (a full-circle
       // range: the same direction). Near lock, where the azimuth is ill-defined, t_x dominates
       // t_z and this does not fire.
       const double reach = M_PI / 2 - m;
-      const bool near_up = std::abs(std::remainder(a_star - sv.alpha_max, 2.0 * M_PI)) < reach;
-      const bool near_lo = std::abs(std::remainder(a_star - sv.alpha_min, 2.0 * M_PI)) < reach;
+      const bool near_up = std::abs(wrapPi(a_star - sv.alpha_max)) < reach;
+      const bool near_lo = std::abs(wrapPi(a_star - sv.alpha_min)) < reach;
       side[i] = near_up && near_lo ? preferredEnd(i) : near_up ? +1 : near_lo ? -1 : 0;
       pick[i] = side[i];
     }
@@ -449,6 +460,7 @@ AllocationResult Allocator::allocate(const Vector6& w_d, const StateVector& x, c
   const double ct = model_.params.rotor.thrust_coefficient;
   Eigen::Vector3d u[4];
   for (int i = 0; i < 4; ++i) {
+    if (i == excluded) continue;  // in transit: transitCommand sets its command below
     double al = 0, be = 0, om = 0;
     inverseKinematics(t.segment<3>(3 * i), a_ref[i], b_ref[i], s[i], al, be, om, &u[i], pick[i]);
     res.cmd.alpha[i] = al;

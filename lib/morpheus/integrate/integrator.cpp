@@ -415,12 +415,17 @@ bool Integrator::advanceCvode(double t0, double t1, const ActuatorCommand& cmd, 
     const auto dky = [&c](double s, N_Vector out) { return CVodeGetDky(c.mem, s, 0, out); };
     // A second-order servo met a constraint within the step: restart at the event from the
     // projected state (the impact on a stop), unless at t1, where that state is returned.
-    if (flag >= 0 && events && c.events.afterStep(model_, t_lo, t, y, c.n, dky) && t < t1) {
+    const bool hit = flag >= 0 && events && c.events.afterStep(model_, t_lo, t, y, c.n, dky);
+    if (hit && t < t1) {
       addCvodeStats();
       flag = CVodeReInit(c.mem, t, c.y);
       if (flag == CV_SUCCESS) flag = CVodeSetStopTime(c.mem, t1);
       c.base = {};
       ++stats_.restarts;
+    } else if (hit) {
+      // Projected at t1: CVODE's own history still holds the unprojected state, so the next
+      // tick restarts from the projected one instead of continuing that history.
+      c.initialized = false;
     }
   }
   c.t_last = t1;

@@ -1,6 +1,5 @@
 #include "morpheus/io/output.hpp"
 
-#include <fmt/compile.h>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -345,11 +344,6 @@ void CsvWriter::commit() {
   if (std::rename(partial_path_.c_str(), final_path_.c_str()) != 0) {
     throw OutputError(sysError("cannot rename to " + final_path_, partial_path_));
   }
-}
-
-void writeFileAtomic(const std::string& path, const std::string& content) {
-  writePartialFile(path, content);
-  commitFile(path);
 }
 
 void writePartialFile(const std::string& path, const std::string& content) {

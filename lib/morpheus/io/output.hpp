@@ -102,9 +102,6 @@ class CsvWriter {
 // fixed-size blocks).
 char* formatShortest(double v, char* p);
 
-// Write `content` to `path` atomically (temporary file + rename): writePartialFile, then
-// commitFile.
-void writeFileAtomic(const std::string& path, const std::string& content);
 // Write `content` to `path`.partial (removed again if the write fails).
 void writePartialFile(const std::string& path, const std::string& content);
 // Rename `path`.partial to `path`.

@@ -282,15 +282,20 @@ std::uint64_t readUnsigned(const YAML::Node& node, const std::string& path, cons
 
 namespace {
 
+// "expected a number in [lo, hi] unit", or "expected 0 or a number in ..." where 0 is accepted too.
+std::string expectedIn(const char* what, const KeySpec& spec) {
+  return std::string("expected ") + (spec.zero_allowed ? "0 or " : "") + what + " in " + rangeText(spec, false);
+}
+
 bool inRange(double v, const KeySpec& spec) {
-  return (spec.lo_open ? v > spec.lo : v >= spec.lo) && v <= spec.hi;
+  return (spec.zero_allowed && v == 0.0) || ((spec.lo_open ? v > spec.lo : v >= spec.lo) && v <= spec.hi);
 }
 
 }  // namespace
 
 double readInRange(const YAML::Node& node, const std::string& path, const YamlSource& src, const KeySpec& spec) {
   const double v = readNumber(node, path, src);
-  if (!inRange(v, spec)) failAt(node, path, src, "expected a number in " + rangeText(spec) + ", got " + node.Scalar());
+  if (!inRange(v, spec)) failAt(node, path, src, expectedIn("a number", spec) + ", got " + node.Scalar());
   return v;
 }
 
@@ -298,7 +303,7 @@ long long readIntegerInRange(const YAML::Node& node, const std::string& path, co
                              const KeySpec& spec) {
   const long long v = readInteger(node, path, src);
   if (!inRange(static_cast<double>(v), spec)) {
-    failAt(node, path, src, "expected an integer in " + rangeText(spec) + ", got " + node.Scalar());
+    failAt(node, path, src, expectedIn("an integer", spec) + ", got " + node.Scalar());
   }
   return v;
 }
@@ -309,7 +314,7 @@ Eigen::VectorXd readVectorInRange(const YAML::Node& node, const std::string& pat
   for (int i = 0; i < n; ++i) {
     if (!inRange(v[i], spec)) {
       failAt(node[i], path + "[" + std::to_string(i) + "]", src,
-             "expected a number in " + rangeText(spec) + ", got " + node[i].Scalar());
+             expectedIn("a number", spec) + ", got " + node[i].Scalar());
     }
   }
   return v;
@@ -373,6 +378,11 @@ KeySpec note(KeySpec spec, std::string range_note) {
   return spec;
 }
 
+KeySpec orZero(KeySpec spec) {
+  spec.zero_allowed = true;
+  return spec;
+}
+
 std::string vectorText(const double* v, int n) {
   std::string s = "[";
   for (int i = 0; i < n; ++i) s += (i ? ", " : "") + formatNumber(v[i]);
@@ -381,7 +391,7 @@ std::string vectorText(const double* v, int n) {
 
 }  // namespace schema
 
-std::string rangeText(const KeySpec& spec) {
+std::string rangeText(const KeySpec& spec, bool with_zero) {
   if (!spec.range_note.empty()) return spec.range_note;
   if (!spec.hasRange()) return spec.unit;
   const std::string unit = spec.unit.empty() ? "" : " " + spec.unit;
@@ -390,7 +400,8 @@ std::string rangeText(const KeySpec& spec) {
     if (spec.kind == KeySpec::Kind::kInteger && v >= 9.2e18) return std::string("2^64 - 1");
     return std::isinf(v) ? std::string("inf") : formatNumber(v);
   };
-  return (spec.lo_open || std::isinf(spec.lo) ? "(" : "[") + (std::isinf(spec.lo) ? "-inf" : bound(spec.lo)) +
+  return std::string(spec.zero_allowed && with_zero ? "0, or " : "") + (spec.lo_open || std::isinf(spec.lo) ? "(" : "[") +
+         (std::isinf(spec.lo) ? "-inf" : bound(spec.lo)) +
          ", " + bound(spec.hi) + (std::isinf(spec.hi) ? ")" : "]") + unit;
 }
 

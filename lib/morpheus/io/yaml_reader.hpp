@@ -67,6 +67,7 @@ struct KeySpec {
   // vector, or the principal moments of a matrix.
   double lo = -INFINITY, hi = INFINITY;
   bool lo_open = false;
+  bool zero_allowed = false;  // 0 is accepted too, outside [lo, hi] ("0: none")
   std::string unit;          // SI unit ("" for none)
   std::string default_text;  // the default, as YAML where the key has a value ("[0, 0, -9.81]")
   std::string meaning;
@@ -87,13 +88,14 @@ KeySpec vector(std::string path, std::string type, double lo, double hi, std::st
 KeySpec plain(KeySpec::Kind kind, std::string path, std::string type, std::string def, std::string meaning);
 KeySpec openBelow(KeySpec spec);                      // lo excluded
 KeySpec note(KeySpec spec, std::string range_note);  // a range text in words
+KeySpec orZero(KeySpec spec);                        // 0 accepted besides the range
 std::string vectorText(const double* v, int n);       // "[0, 0, -9.81]"
 }  // namespace schema
 
 // The spec of `path` in `table`; std::logic_error when absent (a programming error).
 const KeySpec& keySpec(const std::vector<KeySpec>& table, const std::string& path);
 // "[1e-9, 1000] s", "(0, 1e6] Hz", "any finite m" ...
-std::string rangeText(const KeySpec& spec);
+std::string rangeText(const KeySpec& spec, bool with_zero = true);  // with_zero: "0, or " first where 0 is accepted
 // The markdown table: | key | type | range, unit | default | meaning |.
 std::string renderKeyTable(const std::vector<KeySpec>& table);
 

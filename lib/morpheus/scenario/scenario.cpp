@@ -454,7 +454,7 @@ void readAllocator(MapReader& top, Scenario& s) {
     gr.ranged("blend_full", s.allocator.blend_full, key("allocator.gimbal_lock.blend_full"));
     gr.ranged("penalty", s.allocator.lock_penalty, key("allocator.gimbal_lock.penalty"));
     gr.finish();
-    if (!(s.allocator.blend_start < s.allocator.blend_full) || s.allocator.blend_full > M_PI / 2) {
+    if (!(s.allocator.blend_start < s.allocator.blend_full)) {  // each is within (0, pi/2] by its range
       failAt(g, gr.path(), src, "expected 0 < blend_start < blend_full <= pi/2 rad");
     }
   }
@@ -564,11 +564,7 @@ void readIntegrator(MapReader& top, Scenario& s) {
   }
   r.ranged("rtol", s.integrator.rtol, key("integrator.rtol"));
   r.ranged("atol", s.integrator.atol, key("integrator.atol"));
-  r.ranged("max_step", s.integrator.max_step, key("integrator.max_step"));
-  if (s.integrator.max_step > 0.0 && s.integrator.max_step < 1e-9) {  // CVODE divides by it
-    failAt(r.get("max_step"), r.childPath("max_step"), src,
-           "expected 0 or a number in [1e-9, 1e6] s, got " + r.get("max_step").Scalar());
-  }
+  r.ranged("max_step", s.integrator.max_step, key("integrator.max_step"));  // CVODE divides by it
   r.boolean("continue_history", s.integrator.continue_history);
   r.boolean("reuse_initial_step", s.integrator.reuse_initial_step);
   r.boolean("exact_actuators", s.integrator.exact_actuators);
@@ -816,9 +812,8 @@ std::vector<KeySpec> integratorKeys() {
             "CVODE and ARKODE: solve the first-order actuator lags in closed form within each tick and integrate "
             "only the 13 body states. Ignored (the full 37-state integration) with `actuators.ideal` or "
             "second-order servos; `rk4` always integrates the full state"),
-      note(number("integrator.max_step", 0.0, 1e6, "s", d.integrator.max_step,
-                  "CVODE maximum internal step; 0: none beyond the tick"),
-           "0, or [1e-9, 1e6] s"),
+      orZero(number("integrator.max_step", 1e-9, 1e6, "s", d.integrator.max_step,
+                    "CVODE maximum internal step; 0: none beyond the tick")),
       note(integer("integrator.max_order", 0.0, 12.0, d.integrator.max_order,
                    "CVODE's maximum order; 0: automatic, i.e. 3 for Adams with exact actuators (the solution has a "
                    "kink at every tick boundary, where higher orders do not pay), CVODE's own default otherwise "

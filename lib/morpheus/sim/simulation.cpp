@@ -89,6 +89,7 @@ bool Simulation::integrateTick() {
   const double t0 = timeOfTick(k_);
   const double t1 = timeOfTick(k_ + 1);
   if (!integrator_.advance(t0, t1, cmd_, x_)) {
+    if (integrator_.stopped()) return false;  // a stop request, not a failure: x_ is still tick k's
     failure_check_ = "integrator";
     failure_ = integrator_.error();
     return false;
