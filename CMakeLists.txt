@@ -19,6 +19,8 @@ find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(assimp REQUIRED)
+find_package(fcl REQUIRED)
 
 set(MORPHEUS_WARNINGS -Wall -Wextra -Wpedantic)
 

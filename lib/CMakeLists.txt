@@ -17,4 +17,4 @@ target_compile_options(morpheus PRIVATE ${MORPHEUS_WARNINGS})
 target_compile_definitions(morpheus PUBLIC MORPHEUS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(morpheus
   PUBLIC Eigen3::Eigen Threads::Threads
-  PRIVATE yaml-cpp SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial fmt::fmt nlohmann_json::nlohmann_json)
+  PRIVATE yaml-cpp assimp::assimp fcl SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial fmt::fmt nlohmann_json::nlohmann_json)

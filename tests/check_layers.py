@@ -2,7 +2,7 @@
 """The library's folders form layers; a file may include only its own folder and lower layers.
 
     io (YAML reading, CSV/JSON writing)  <  model (vehicle, dynamics, actuators)
-    <  control (trajectory, controller, allocation), integrate (SUNDIALS, RK4)
+    <  control (trajectory, controller, allocation), integrate (SUNDIALS, RK4), world (meshes, FCL)
     <  scenario (loading a scenario)  <  sim (the run loop)
 
 Exits 1 naming every include that reaches up (or sideways between control and integrate), and
@@ -12,7 +12,7 @@ import pathlib
 import re
 import sys
 
-LAYER = {"io": 0, "model": 1, "control": 2, "integrate": 2, "scenario": 3, "sim": 4}
+LAYER = {"io": 0, "model": 1, "control": 2, "integrate": 2, "world": 2, "scenario": 3, "sim": 4}
 ROOT = pathlib.Path(__file__).resolve().parent.parent / "lib" / "morpheus"
 INCLUDE = re.compile(r'#include\s+"morpheus/([a-z_]+)/[a-z_]+\.hpp"')
 

@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 
 packages=(
   build-essential cmake pkg-config
-  libeigen3-dev libyaml-cpp-dev libsundials-dev libassimp-dev
+  libeigen3-dev libyaml-cpp-dev libsundials-dev libassimp-dev libfcl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libfmt-dev nlohmann-json3-dev
   clang clang-tidy libclang-rt-14-dev

@@ -9,6 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "morpheus/model/camera.hpp"
+#include "morpheus/model/contact.hpp"
+
 namespace morpheus {
 
 class MapReader;
@@ -37,6 +40,26 @@ struct ServoParams {
   double damping = 0.8;              // -, second-order response
 };
 
+// The vehicle's collision shapes (vehicle file `shapes`), for clearance and collision with the
+// world (world/world.hpp). Body: a box centred at the centre of mass, axes along B. Rotor discs:
+// cylinders of the given radius and thickness, coaxial with arm i's thrust direction u_i, the
+// upper one centred at p_BAi + rotor_offset u_i, the lower at p_BAi - rotor_offset u_i.
+struct VehicleShapes {
+  Eigen::Vector3d body_size = Eigen::Vector3d(0.30, 0.30, 0.10);  // m, full extents
+  double rotor_radius = 0.11;     // m
+  double rotor_thickness = 0.01;  // m
+  double rotor_offset = 0.03;     // m, along u_i
+};
+
+// The body-fixed tool (vehicle file `tool`): a rod (a cylinder of rod_radius from rod_base_B to
+// the tip centre) ending in the tip sphere that touches the world (contact.p_BT, tip_radius and
+// the contact material, model/contact.hpp). contact.enabled is the tool's presence.
+struct ToolParams {
+  Eigen::Vector3d rod_base_B = Eigen::Vector3d(0.15, 0.0, 0.0);  // m
+  double rod_radius = 0.005;      // m
+  ContactParams contact;
+};
+
 struct VehicleParams {
   std::string name = "morpheus-default";
   double mass = 3.0;  // kg
@@ -48,6 +71,9 @@ struct VehicleParams {
       Eigen::Vector3d(-0.2, -0.2, 0.0), Eigen::Vector3d(-0.2, 0.2, 0.0)};
   RotorParams rotor;
   ServoParams servo;
+  VehicleShapes shapes;
+  ToolParams tool;
+  CameraParams camera;
 
   // Per-arm maximum thrust (both rotors at speed_max), N.
   double maxArmThrust() const { return 2.0 * rotor.thrust_coefficient * rotor.speed_max * rotor.speed_max; }

@@ -1,0 +1,83 @@
+// Compliant contact of the tool tip with the world, inside the dynamics (CONTRACT: interface
+// fixed by the session lead; the implementation and its derivation are in contact.cpp and
+// docs/world.md).
+//
+// The tool tip is a sphere of radius r whose centre is p_BT in B. The world near the tip is a
+// ContactPatch: a plane (a point on the surface and its outward unit normal, in W) that the
+// world refreshes outside the right-hand side (ContactSurface below), with a validity region
+// (a ball for the tip centre) outside which it must be refreshed. Given the patch:
+//   gap        g = n . (p_T - x0) - r          (m; < 0 in contact)
+//   penetration d = max(0, -g), its rate d' = -n . v_T (v_T the tip centre's velocity in W)
+//   normal     f_n = max(0, k d^e (1 + c d'))  (Hunt-Crossley: continuous at onset, never pulls)
+//   friction   f_t = -mu f_n s(|v_t|) v_t / |v_t|, v_t = v_T - (n . v_T) n, with a regularised
+//              Coulomb law s(v) = v / v_s for v < v_s... (the exact law is in contact.cpp)
+//   the force f_W = f_n n + f_t acts at the contact point p_C = p_T - r n on the vehicle.
+// Nothing here allocates, reads YAML or formats strings.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <Eigen/Geometry>
+
+namespace morpheus {
+
+// Contact material and the tool tip's geometry (the vehicle's `tool` section and the scenario's
+// `world.contact` section).
+struct ContactParams {
+  bool enabled = false;           // a tool tip that can touch the world
+  Eigen::Vector3d p_BT = Eigen::Vector3d(0.45, 0.0, 0.0);  // m, tip sphere centre in B
+  double tip_radius = 0.01;       // m, r
+  double stiffness = 2.0e4;       // k, N/m^e
+  double exponent = 1.5;          // e (1: linear spring; 1.5: Hertz), >= 1
+  double damping = 0.5;           // c, s/m (Hunt-Crossley damping per unit penetration rate)
+  double friction = 0.3;          // mu, Coulomb coefficient
+  double stiction_velocity = 1e-3;  // v_s, m/s, regularisation of the Coulomb law
+};
+
+// A local plane approximation of the world around the tip, valid while the tip centre stays in
+// the ball |p_T - centre_W| < radius. Refreshed by a ContactSurface outside the right-hand side.
+struct ContactPatch {
+  bool valid = false;             // false: no patch yet (or no world): no contact force
+  Eigen::Vector3d point_W = Eigen::Vector3d::Zero();   // m, a point of the surface
+  Eigen::Vector3d normal_W = Eigen::Vector3d::UnitZ(); // outward unit normal
+  Eigen::Vector3d centre_W = Eigen::Vector3d::Zero();  // m, centre of the validity ball
+  double radius = 0.0;            // m, radius of the validity ball (inf: valid everywhere)
+  int feature = -1;               // the world's id of the nearest feature (diagnostics)
+};
+
+// What the contact does at one state (for the right-hand side, the CSV and the metrics).
+struct ContactSample {
+  double gap = INFINITY;          // m, g above (inf without a patch)
+  double penetration = 0.0;       // m, max(0, -g)
+  double normal_force = 0.0;      // N, f_n >= 0
+  bool in_contact = false;        // g < 0
+  Eigen::Vector3d f_W = Eigen::Vector3d::Zero();    // N, force on the vehicle, in W
+  Eigen::Vector3d f_B = Eigen::Vector3d::Zero();    // N, the same in B
+  Eigen::Vector3d tau_B = Eigen::Vector3d::Zero();  // N m, its moment about the centre of mass, in B
+  Eigen::Vector3d p_C_W = Eigen::Vector3d::Zero();  // m, contact point
+};
+
+// The contact at a state (p_W, v_W, R_WB, w_B) and patch. With !params.enabled or !patch.valid
+// the sample is empty (no force).
+void contactSample(const ContactParams& params, const ContactPatch& patch, const Eigen::Vector3d& p_W,
+                   const Eigen::Vector3d& v_W, const Eigen::Matrix3d& R_WB, const Eigen::Vector3d& w_B,
+                   ContactSample& out);
+
+// Event functions of the contact (zero crossings that the integrator locates by root finding):
+//   [0] the gap g (onset: downward, release: upward),
+//   [1] 1 + c d' while g < 0 (the Hunt-Crossley force reaching zero before release; else 1),
+//   [2] radius - |p_T - centre_W| (the tip leaving the patch's validity ball: downward).
+constexpr int kNumContactEvents = 3;
+void contactEvents(const ContactParams& params, const ContactPatch& patch, const Eigen::Vector3d& p_W,
+                   const Eigen::Vector3d& v_W, const Eigen::Matrix3d& R_WB, const Eigen::Vector3d& w_B,
+                   double* g);
+
+// The world seen by the tip: refreshes the patch for a tip centre position (outside the
+// right-hand side; may call a collision library, must not allocate).
+class ContactSurface {
+ public:
+  virtual ~ContactSurface() = default;
+  virtual void refreshPatch(const Eigen::Vector3d& p_T_W, double tip_radius, ContactPatch& patch) const = 0;
+};
+
+}  // namespace morpheus

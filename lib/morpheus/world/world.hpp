@@ -1,0 +1,110 @@
+// The world: environment meshes and analytic primitives placed in W, the vehicle's collision
+// shapes, clearance and collision queries (FCL), and the contact surface seen by the tool tip
+// (CONTRACT: interface fixed by the session lead; see docs/world.md).
+//
+// Construction builds every FCL object once (BVH models of the meshes, primitives, the vehicle's
+// parts); the queries after that do not allocate (tests/test_no_alloc.cpp).
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <Eigen/Geometry>
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "morpheus/model/contact.hpp"
+#include "morpheus/model/dynamics.hpp"
+#include "morpheus/world/mesh.hpp"
+
+namespace morpheus {
+
+// A rigid placement in W: p_W of the object's origin and R_WO (as a unit quaternion).
+struct Placement {
+  Eigen::Vector3d position_W = Eigen::Vector3d::Zero();   // m
+  Eigen::Quaterniond q_WO = Eigen::Quaterniond::Identity();
+};
+
+// An environment mesh as placed by the scenario (`world.meshes`): the vertices are scaled in the
+// mesh's own frame (per axis), then placed.
+struct MeshPlacement {
+  std::string name;              // unique within the world (defaults to the file's stem)
+  std::string file;              // resolved path of the mesh file
+  std::string where;             // file:line:column of the scenario key (for messages)
+  Placement pose;
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();
+  std::shared_ptr<const TriangleMesh> mesh;  // as loaded (in the mesh's frame, unscaled)
+};
+
+// An analytic primitive (`world.primitives`), in its own frame O placed by `pose`:
+//   plane:    the half-space z_O <= 0 (surface through the origin, outward normal +z_O)
+//   box:      |x_O| <= size/2 per axis (size = full extents, m)
+//   cylinder: x_O^2 + y_O^2 <= radius^2, |z_O| <= length/2 (axis z_O)
+//   sphere:   |p_O| <= radius
+struct Primitive {
+  enum class Kind { kPlane, kBox, kCylinder, kSphere };
+  std::string name;
+  std::string where;
+  Kind kind = Kind::kPlane;
+  Placement pose;
+  Eigen::Vector3d size = Eigen::Vector3d::Ones();  // box
+  double radius = 0.0;   // m, cylinder and sphere
+  double length = 0.0;   // m, cylinder
+};
+
+struct WorldConfig {
+  std::vector<MeshPlacement> meshes;
+  std::vector<Primitive> primitives;
+  bool stop_on_collision = true;   // a collision ends the run (status `collision`, exit 1)
+  bool empty() const { return meshes.empty() && primitives.empty(); }
+};
+
+// The vehicle's parts, as queried: ids and names (CSV `nearest_part`, summary).
+enum VehiclePart : int {
+  kPartBody = 0,
+  kPartRotor1Upper = 1,  // rotor disc j of arm i: 1 + 2 (i - 1) + (0 upper, 1 lower)
+  kPartToolRod = 9,
+  kPartToolTip = 10,
+  kNumVehicleParts = 11
+};
+const char* vehiclePartName(int part);  // "body", "rotor1_upper", ..., "tool_rod", "tool_tip"
+
+struct ClearanceResult {
+  double distance = INFINITY;     // m, smallest distance from a counted part to the world (<= 0: touching)
+  int part = -1;                  // the nearest part (VehiclePart)
+  int object = -1;                // the nearest world object (index into objectNames())
+  Eigen::Vector3d p_part_W = Eigen::Vector3d::Zero();   // m, nearest point on the part
+  Eigen::Vector3d p_world_W = Eigen::Vector3d::Zero();  // m, nearest point on the world
+  bool collision = false;         // a part other than the tool tip touches the world
+  int collision_part = -1;        // the first such part
+  int collision_object = -1;
+};
+
+class World : public ContactSurface {
+ public:
+  // Builds the FCL objects. `vehicle` gives the parts' shapes (VehicleParams::shapes, tool).
+  World(const WorldConfig& config, const VehicleParams& vehicle);
+  ~World() override;
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  // Clearance of the vehicle at state x (pose and gimbal angles), every part counted except the
+  // tool tip when `exclude_tip` (in intended contact). No allocation.
+  void clearance(const StateVector& x, bool exclude_tip, ClearanceResult& out);
+
+  // ContactSurface: the plane patch nearest to a tip centre (model/contact.hpp), with its
+  // validity ball. No allocation.
+  void refreshPatch(const Eigen::Vector3d& p_T_W, double tip_radius, ContactPatch& patch) const override;
+
+  // World objects in order: meshes, then primitives.
+  const std::vector<std::string>& objectNames() const;
+  long triangleCount(int object) const;                       // 0 for primitives
+  Eigen::AlignedBox3d boundsW(int object) const;              // axis-aligned bounds in W
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace morpheus
