@@ -32,3 +32,9 @@ endif()
 # The library's folders are layers: no include reaches up (tests/check_layers.py).
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME LibraryLayers COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py)
+
+# tools/plot on every shipped scenario (Debian's python3 with python3-numpy and -matplotlib: the
+# python3 first on PATH may be another installation without them).
+find_program(MORPHEUS_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+add_test(NAME PlotFigures COMMAND ${MORPHEUS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_plot.py
+  $<TARGET_FILE:morpheus-sim> ${PROJECT_SOURCE_DIR})

@@ -11,7 +11,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libfmt-dev nlohmann-json3-dev
   clang clang-tidy libclang-rt-14-dev
-  python3 python3-numpy
+  python3 python3-numpy python3-matplotlib
 )
 missing=()
 for p in "${packages[@]}"; do
