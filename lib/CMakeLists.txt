@@ -3,6 +3,7 @@ add_library(morpheus
   morpheus/model/vehicle.cpp
   morpheus/model/dynamics.cpp
   morpheus/model/actuator_flow.cpp
+  morpheus/model/camera.cpp
   morpheus/integrate/nvector_ops.cpp
   morpheus/integrate/integrator.cpp
   morpheus/scenario/scenario.cpp
