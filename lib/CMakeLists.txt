@@ -6,6 +6,7 @@ add_library(morpheus
   morpheus/integrate/nvector_ops.cpp
   morpheus/integrate/integrator.cpp
   morpheus/scenario/scenario.cpp
+  morpheus/scenario/trajectory_yaml.cpp
   morpheus/sim/simulation.cpp
   morpheus/io/output.cpp
   morpheus/control/controller.cpp
