@@ -39,8 +39,9 @@ constexpr int kExitInternal = 4;
 const char* const kExitCodesHelp =
     "Exit codes:\n"
     "  0      ran; every expectation held\n"
-    "  1      ran; an expectation failed (each failed expectation is named on stderr, also with --quiet)\n"
-    "  2      bad input (command line, scenario or vehicle file), an output directory that cannot be\n"
+    "  1      ran; an expectation failed (each failed expectation is named on stderr, also with --quiet),\n"
+    "         or a collision stopped the run (status `collision`; the message names part, object and time)\n"
+    "  2      bad input (command line, scenario, vehicle or mesh file), an output directory that cannot be\n"
     "         written, or one in use by another run (the message names the holder)\n"
     "  3      simulation failed (outputs written, marked failed and partial)\n"
     "  4      internal error\n"
@@ -144,10 +145,11 @@ void installStopHandlers() {
 
 void reportRun(const Scenario& s, const RunResult& r, const std::string& dir, bool quiet) {
   if (r.exit_code == 3) printError(r.message);
+  if (r.collision) std::fprintf(stderr, "%s: %s\n", s.name.c_str(), r.message.c_str());
   if (r.exit_code > 128) std::fprintf(stderr, "%s: %s\n", s.name.c_str(), r.message.c_str());
   for (const std::string& e : r.failed_expectations) std::fprintf(stderr, "%s: expectation failed: %s\n", s.name.c_str(), e.c_str());
   if (quiet) return;
-  const char* outcome = r.exit_code == 0 ? "ok" : r.exit_code == 1 ? "expectation failed" : r.exit_code == 3 ? "FAILED" : "interrupted";
+  const char* outcome = r.exit_code == 0 ? "ok" : r.collision ? "collision" : r.exit_code == 1 ? "expectation failed" : r.exit_code == 3 ? "FAILED" : "interrupted";
   // Measured figures, rounded (their last digits are noise).
   const std::string line = fmt::format(
       "{}: {} in {:.3f} s wall ({:.1f}x real time), {} CVODE/RK4 steps, {:.2f} RHS evaluations per tick -> {}\n", s.name,

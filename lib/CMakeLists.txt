@@ -8,7 +8,10 @@ add_library(morpheus
   morpheus/integrate/integrator.cpp
   morpheus/scenario/scenario.cpp
   morpheus/scenario/trajectory_yaml.cpp
+  morpheus/scenario/world_yaml.cpp
   morpheus/sim/simulation.cpp
+  morpheus/sim/metrics.cpp
+  morpheus/sim/summary_world.cpp
   morpheus/io/output.cpp
   morpheus/control/controller.cpp
   morpheus/control/allocation.cpp

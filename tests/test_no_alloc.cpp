@@ -177,3 +177,55 @@ TEST(NoAllocation, IdealActuatorTicks) {
     EXPECT_EQ(allocationsPerRun(s, 2000), 0) << method;
   }
 }
+
+namespace {
+
+// What the world ticks saw while counting (so that the test is not vacuous).
+struct WorldSeen {
+  long contact_ticks = 0, in_view_ticks = 0, collision_samples = 0;
+};
+
+// As allocationsPerRun, with the world's samples of the run loop at every tick: the contact
+// (integrator patch refreshes through FCL, contact events), the camera, and the clearance (FCL
+// distance queries, collision records).
+long worldAllocationsPerRun(const Scenario& s, long ticks, long warmup, WorldSeen& seen) {
+  Simulation sim(s);
+  auto tick = [&](bool count_seen) {
+    EXPECT_TRUE(sim.prepareTick());
+    sim.sampleContact();
+    sim.sampleCamera();
+    sim.sampleClearance();
+    if (count_seen) {
+      seen.contact_ticks += sim.contact().in_contact;
+      seen.in_view_ticks += sim.camera().in_view;
+      seen.collision_samples += sim.clearance().collision;
+    }
+    EXPECT_TRUE(sim.integrateTick());
+  };
+  for (long k = 0; k < warmup; ++k) tick(false);
+  g_allocations = 0;
+  g_counting = true;
+  for (long k = 0; k < ticks; ++k) tick(true);
+  g_counting = false;
+  return g_allocations.load();
+}
+
+}  // namespace
+
+TEST(NoAllocation, WorldContactAndCameraTicks) {
+  // The press: onset at about 5.6 s, the push from 8 s; counted from 5 s to 9 s (onset included).
+  for (const char* method : {"cvode_adams", "rk4"}) {
+    const Scenario s = loadScenario(kScenarios + "wall_press.yaml",
+                                    {"vehicle.camera.enabled=true", "camera={target: {primitive: wall}}",
+                                     std::string("integrator.method=") + method});
+    WorldSeen seen;
+    EXPECT_EQ(worldAllocationsPerRun(s, 4000, 5000, seen), 0) << method;
+    EXPECT_GT(seen.contact_ticks, 1000) << method << ": no contact in the counted ticks (test vacuous)";
+    EXPECT_GT(seen.in_view_ticks, 1000) << method;
+  }
+  // Through a collision (recorded, the run going on): the conduit's shaft.
+  const Scenario c = loadScenario(kScenarios + "conduit_collision.yaml", {"world.stop_on_collision=false"});
+  WorldSeen seen;
+  EXPECT_EQ(worldAllocationsPerRun(c, 4000, 4000, seen), 0);
+  EXPECT_GT(seen.collision_samples, 0) << "no collision in the counted ticks (test vacuous)";
+}

@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <initializer_list>
 #include <utility>
 
 #include "morpheus/io/yaml_reader.hpp"
@@ -54,6 +55,69 @@ KeySpec inertiaKey(const VehicleParams& d) {
 
 }  // namespace
 
+namespace {
+
+// The collision shapes, the tool and the camera mount (world/world.hpp, model/contact.hpp,
+// model/camera.hpp).
+std::vector<KeySpec> shapeKeys(const VehicleParams& d) {
+  using namespace schema;
+  const VehicleShapes& s = d.shapes;
+  return {
+      openBelow(vector("shapes.body_size", "[3] numbers", 0.0, 10.0, "m", vectorText(s.body_size.data(), 3),
+                       "collision box of the body: full extents along x_B, y_B, z_B, centred at the centre of mass")),
+      openBelow(number("shapes.rotor_radius", 0.0, 5.0, "m", s.rotor_radius, "collision disc (cylinder) of each rotor")),
+      openBelow(number("shapes.rotor_thickness", 0.0, 1.0, "m", s.rotor_thickness, "the disc's thickness")),
+      number("shapes.rotor_offset", 0.0, 1.0, "m", s.rotor_offset,
+             "upper disc centred at p_BAi + offset u_i, lower at p_BAi - offset u_i (u_i the arm's thrust axis)"),
+  };
+}
+
+std::vector<KeySpec> toolKeys(const VehicleParams& d) {
+  using K = KeySpec::Kind;
+  using namespace schema;
+  const ToolParams& t = d.tool;
+  const ContactParams& c = t.contact;
+  return {
+      plain(K::kBool, "tool.enabled", "bool", c.enabled ? "true" : "false",
+            "a body-fixed rod ending in a tip sphere in compliant contact with the world"),
+      vector("tool.rod_base", "[3] numbers", -10.0, 10.0, "m", vectorText(t.rod_base_B.data(), 3),
+             "where the rod starts, in B (it ends at the tip centre)"),
+      openBelow(number("tool.rod_radius", 0.0, 1.0, "m", t.rod_radius, "collision cylinder of the rod")),
+      vector("tool.tip", "[3] numbers", -10.0, 10.0, "m", vectorText(c.p_BT.data(), 3),
+             "p_BT, tip sphere centre in B; the sphere must lie outside the body box (`shapes.body_size`)"),
+      openBelow(number("tool.tip_radius", 0.0, 1.0, "m", c.tip_radius, "r, the tip sphere's radius")),
+      openBelow(number("tool.stiffness", 0.0, 1e9, "N/m^e", c.stiffness,
+                       "k: normal force f_n = k d^e (1 + c d'), d the penetration (Hunt-Crossley)")),
+      number("tool.exponent", 1.0, 3.0, "", c.exponent, "e: 1 linear, 1.5 Hertz"),
+      number("tool.damping", 0.0, 1e3, "s/m", c.damping, "c, Hunt-Crossley damping"),
+      number("tool.friction", 0.0, 10.0, "", c.friction, "mu, Coulomb friction coefficient"),
+      openBelow(number("tool.stiction_velocity", 0.0, 10.0, "m/s", c.stiction_velocity,
+                       "v_s, regularisation of the Coulomb law (sliding speeds below it are treated as stuck)")),
+  };
+}
+
+std::vector<KeySpec> cameraKeys(const VehicleParams& d) {
+  using K = KeySpec::Kind;
+  using namespace schema;
+  const CameraParams& c = d.camera;
+  const double below_pi = std::nextafter(M_PI, 0.0);
+  return {
+      plain(K::kBool, "camera.enabled", "bool", c.enabled ? "true" : "false",
+            "a body-fixed pinhole camera (CSV `cam_err cam_u cam_v target_in_view`; the scenario's `camera.target`)"),
+      vector("camera.position", "[3] numbers", -10.0, 10.0, "m", vectorText(c.p_BC.data(), 3), "p_BC, in B"),
+      vector("camera.axis", "[3] numbers, not zero", -1e3, 1e3, "", vectorText(c.axis_B.data(), 3),
+             "optical axis in B (normalised)"),
+      vector("camera.up", "[3] numbers, not parallel to the axis", -1e3, 1e3, "", vectorText(c.up_B.data(), 3),
+             "image up in B (orthogonalised against the axis); image right = axis x up"),
+      note(openBelow(number("camera.hfov", 0.0, below_pi, "rad", c.hfov, "full horizontal field of view")), "(0, pi) rad"),
+      note(openBelow(number("camera.vfov", 0.0, below_pi, "rad", c.vfov, "full vertical field of view")), "(0, pi) rad"),
+      integer("camera.width", 1.0, 1e5, c.width, "image width, px"),
+      integer("camera.height", 1.0, 1e5, c.height, "image height, px"),
+  };
+}
+
+}  // namespace
+
 const std::vector<KeySpec>& vehicleKeys() {
   using K = KeySpec::Kind;
   using namespace schema;
@@ -91,7 +155,12 @@ const std::vector<KeySpec>& vehicleKeys() {
       number("servo.natural_frequency", 1e-3, 1e7, "rad/s", d.servo.natural_frequency, "w_n, second order"),
       number("servo.damping", 1e-3, 100.0, "", d.servo.damping, "zeta, second order"),
   };
-  return keys;
+  static const std::vector<KeySpec> all = [] {
+    std::vector<KeySpec> k = keys;
+    for (auto&& section : {shapeKeys(d), toolKeys(d), cameraKeys(d)}) k.insert(k.end(), section.begin(), section.end());
+    return k;
+  }();
+  return all;
 }
 
 const KeySpec& vehicleKey(const std::string& path) { return keySpec(vehicleKeys(), path); }
@@ -111,6 +180,67 @@ void applyServoModelYaml(MapReader& r, ServoParams& servo) {
   r.ranged("natural_frequency", servo.natural_frequency, vehicleKey("servo.natural_frequency"));
   r.ranged("damping", servo.damping, vehicleKey("servo.damping"));
 }
+
+namespace {
+
+// Every number key of one section of the table ("tool." + key), read within its range.
+void rangedKeys(MapReader& r, const std::string& section, std::initializer_list<std::pair<const char*, double*>> keys) {
+  for (const auto& [key, value] : keys) r.ranged(key, *value, vehicleKey(section + key));
+}
+
+void applyShapesYaml(MapReader& r, VehicleShapes& s) {
+  r.ranged("body_size", s.body_size, vehicleKey("shapes.body_size"));
+  rangedKeys(r, "shapes.", {{"rotor_radius", &s.rotor_radius}, {"rotor_thickness", &s.rotor_thickness},
+                            {"rotor_offset", &s.rotor_offset}});
+}
+
+void applyToolYaml(MapReader& r, ToolParams& t) {
+  ContactParams& c = t.contact;
+  r.boolean("enabled", c.enabled);
+  r.ranged("rod_base", t.rod_base_B, vehicleKey("tool.rod_base"));
+  r.ranged("tip", c.p_BT, vehicleKey("tool.tip"));
+  rangedKeys(r, "tool.", {{"rod_radius", &t.rod_radius}, {"tip_radius", &c.tip_radius}, {"stiffness", &c.stiffness},
+                          {"exponent", &c.exponent}, {"damping", &c.damping}, {"friction", &c.friction},
+                          {"stiction_velocity", &c.stiction_velocity}});
+}
+
+void applyCameraYaml(MapReader& r, CameraParams& c) {
+  const YamlSource& src = r.source();
+  r.boolean("enabled", c.enabled);
+  r.ranged("position", c.p_BC, vehicleKey("camera.position"));
+  r.ranged("axis", c.axis_B, vehicleKey("camera.axis"));
+  r.ranged("up", c.up_B, vehicleKey("camera.up"));
+  r.ranged("hfov", c.hfov, vehicleKey("camera.hfov"));
+  r.ranged("vfov", c.vfov, vehicleKey("camera.vfov"));
+  if (YAML::Node n = r.get("width")) c.width = static_cast<int>(readIntegerInRange(n, r.childPath("width"), src, vehicleKey("camera.width")));
+  if (YAML::Node n = r.get("height")) {
+    c.height = static_cast<int>(readIntegerInRange(n, r.childPath("height"), src, vehicleKey("camera.height")));
+  }
+  // The frame needs a direction and an up that is not along it (1e-6 rad: far below any real mount).
+  const YAML::Node at = r.get("axis") ? r.get("axis") : r.get("up") ? r.get("up") : r.node();
+  const std::string path = r.get("axis") ? r.childPath("axis") : r.get("up") ? r.childPath("up") : r.path();
+  if (!(c.axis_B.norm() > 1e-9)) failAt(at, path, src, "expected a non-zero optical axis [x, y, z] in B");
+  if (!(c.axis_B.normalized().cross(c.up_B).norm() > 1e-6 * c.up_B.norm())) {
+    failAt(at, path, src, "expected an image up direction that is not parallel to the optical axis");
+  }
+}
+
+// The shapes, tool and camera sections, each a map of its own.
+void applyPartsYaml(MapReader& r, VehicleParams& p) {
+  const std::pair<const char*, void (*)(MapReader&, VehicleParams&)> sections[] = {
+      {"shapes", [](MapReader& m, VehicleParams& v) { applyShapesYaml(m, v.shapes); }},
+      {"tool", [](MapReader& m, VehicleParams& v) { applyToolYaml(m, v.tool); }},
+      {"camera", [](MapReader& m, VehicleParams& v) { applyCameraYaml(m, v.camera); }}};
+  for (const auto& [name, apply] : sections) {
+    if (YAML::Node n = r.get(name)) {
+      MapReader sr(n, r.childPath(name), r.source());
+      apply(sr, p);
+      sr.finish();
+    }
+  }
+}
+
+}  // namespace
 
 void applyVehicleYaml(MapReader& r, VehicleParams& p) {
   const YamlSource& src = r.source();
@@ -148,6 +278,7 @@ void applyVehicleYaml(MapReader& r, VehicleParams& p) {
                       " rad/s, speed_max = " + formatNumber(p.rotor.speed_max) + " rad/s");
     }
   }
+  applyPartsYaml(r, p);
   if (YAML::Node n = r.get("servo")) {
     MapReader sr(n, r.childPath("servo"), src);
     sr.number("alpha_min", p.servo.alpha_min);
@@ -204,6 +335,16 @@ void validateVehicle(const VehicleParams& p, const std::string& where) {
     }
   }
   if (!(r.speed_min < r.speed_max)) fail("rotor speeds need speed_min < speed_max");
+  // The tip sphere touches the world, never the body: it must lie wholly outside the body box.
+  const ContactParams& c = p.tool.contact;
+  if (c.enabled) {
+    const Eigen::Vector3d outside = (c.p_BT.cwiseAbs() - 0.5 * p.shapes.body_size).cwiseMax(0.0);
+    if (!(outside.norm() > c.tip_radius)) {
+      fail("the tool tip sphere (centre tool.tip = " + schema::vectorText(c.p_BT.data(), 3) + " m, radius " +
+           formatNumber(c.tip_radius) + " m) reaches into the body box (shapes.body_size = " +
+           schema::vectorText(p.shapes.body_size.data(), 3) + " m); expected it wholly outside");
+    }
+  }
   if (!(s.alpha_min < s.alpha_max) || !(s.beta_min < s.beta_max)) fail("servo angle ranges are not ordered");
   if (s.alpha_min < -M_PI - 1e-12 || s.alpha_max > M_PI + 1e-12) {
     fail("servo alpha range must lie within [-pi, pi] rad");

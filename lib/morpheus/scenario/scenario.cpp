@@ -11,6 +11,7 @@
 
 #include "morpheus/io/yaml_reader.hpp"
 #include "morpheus/scenario/trajectory_yaml.hpp"
+#include "morpheus/scenario/world_yaml.hpp"
 
 namespace morpheus {
 
@@ -560,22 +561,57 @@ void readLimits(MapReader& top, Scenario& s) {
   r.finish();
 }
 
+// The metrics this scenario computes (what `expect` may name).
+std::vector<std::string> metricNames(const Scenario& s) {
+  std::vector<std::string> names = openLoopMetricNames();
+  auto add = [&](const std::vector<std::string>& more) { names.insert(names.end(), more.begin(), more.end()); };
+  if (s.mode == Scenario::ControlMode::kGeometric) add(closedLoopMetricNames());
+  if (!s.world.empty()) add(worldMetricNames());
+  if (s.vehicle.tool.contact.enabled) add(contactMetricNames());
+  if (s.vehicle.camera.enabled) add(cameraMetricNames());
+  return names;
+}
+
+// Why a known metric is not computed here ("" when it is).
+std::string metricNeeds(const std::string& metric) {
+  auto in = [&](const std::vector<std::string>& v) { return std::find(v.begin(), v.end(), metric) != v.end(); };
+  if (in(closedLoopMetricNames())) return "this metric needs controller.type: geometric";
+  if (in(worldMetricNames())) return "this metric needs a non-empty `world`";
+  if (in(contactMetricNames())) return "this metric needs the vehicle's tool (`tool.enabled: true`)";
+  if (in(cameraMetricNames())) return "this metric needs the vehicle's camera (`camera.enabled: true`)";
+  return "";
+}
+
+// {from: t0, to: t1}: 0 <= from < to <= duration (either may be left out: 0, duration).
+void readWindow(MapReader& er, const Scenario& s, Expectation& e) {
+  const YamlSource& src = er.source();
+  const YAML::Node fn = er.get("from"), tn = er.get("to");
+  if (!fn && !tn) return;
+  e.windowed = true;
+  e.from = fn ? readNumber(fn, er.childPath("from"), src) : 0.0;
+  e.to = tn ? readNumber(tn, er.childPath("to"), src) : s.duration;
+  if (e.from < 0.0) failAt(fn, er.childPath("from"), src, "expected from >= 0 s, got " + formatNumber(e.from));
+  if (e.to > s.duration) {
+    failAt(tn, er.childPath("to"), src,
+           "expected to <= duration (" + formatNumber(s.duration) + " s), got " + formatNumber(e.to));
+  }
+  if (!(e.from < e.to)) {
+    failAt(tn ? tn : fn, er.childPath(tn ? "to" : "from"), src,
+           "expected from < to, got from = " + formatNumber(e.from) + " s, to = " + formatNumber(e.to) + " s");
+  }
+}
+
 void readExpect(MapReader& top, Scenario& s) {
   YAML::Node n = top.get("expect");
   if (!n) return;
   const YamlSource& src = top.source();
   MapReader r(n, "expect", src);
-  std::vector<std::string> names = openLoopMetricNames();
-  if (s.mode == Scenario::ControlMode::kGeometric) {
-    names.insert(names.end(), closedLoopMetricNames().begin(), closedLoopMetricNames().end());
-  }
+  const std::vector<std::string> names = metricNames(s);
   for (auto it = n.begin(); it != n.end(); ++it) {
     const std::string metric = it->first.Scalar();
     if (std::find(names.begin(), names.end(), metric) == names.end()) {
-      const auto& cl = closedLoopMetricNames();
-      if (std::find(cl.begin(), cl.end(), metric) != cl.end()) {
-        failAt(it->first, r.childPath(metric), src, "this metric needs controller.type: geometric");
-      }
+      const std::string needs = metricNeeds(metric);
+      if (!needs.empty()) failAt(it->first, r.childPath(metric), src, needs);
       continue;  // finish() reports it
     }
     Expectation e;
@@ -589,8 +625,11 @@ void readExpect(MapReader& top, Scenario& s) {
       e.has_min = true;
       e.min = readNumber(m, er.childPath("min"), src);
     }
+    readWindow(er, s, e);
     er.finish();
-    if (!e.has_max && !e.has_min) failAt(r.get(metric), er.path(), src, "expected {max: VALUE} and/or {min: VALUE}");
+    if (!e.has_max && !e.has_min) {
+      failAt(r.get(metric), er.path(), src, "expected {max: VALUE} and/or {min: VALUE} (and optionally {from, to})");
+    }
     s.expect.push_back(e);
   }
   for (const auto& m : names) r.allow(m);
@@ -617,6 +656,22 @@ const std::vector<std::string>& closedLoopMetricNames() {
   static const std::vector<std::string> names = {"max_psi",  "max_theta",   "rms_ep",       "max_ep",
                                                  "final_ep", "final_psi",   "final_theta",  "max_residual",
                                                  "saturated_fraction", "seam_transits"};
+  return names;
+}
+
+const std::vector<std::string>& worldMetricNames() {
+  static const std::vector<std::string> names = {"min_clearance", "collisions"};
+  return names;
+}
+
+const std::vector<std::string>& contactMetricNames() {
+  static const std::vector<std::string> names = {"contact_fraction", "max_normal_force", "mean_normal_force",
+                                                 "max_penetration"};
+  return names;
+}
+
+const std::vector<std::string>& cameraMetricNames() {
+  static const std::vector<std::string> names = {"max_cam_err", "in_view_fraction"};
   return names;
 }
 
@@ -780,7 +835,13 @@ std::vector<KeySpec> limitsAndOutputKeys() {
       "`final_px`, `final_py`, `final_pz`, `min_pz`, `max_pz` (m); geometric only, sampled at the control ticks: "
       "`max_psi`, `final_psi` (Psi, no unit), `max_theta`, `final_theta` (attitude error angle, rad), `max_ep`, "
       "`rms_ep`, `final_ep` (m), `max_residual` (allocation residual, N and N m), `saturated_fraction` (share of "
-      "ticks), `seam_transits` (transits begun, see `allocator.seam`)";
+      "ticks), `seam_transits` (transits begun, see `allocator.seam`); with a `world`, at the log samples: "
+      "`min_clearance` (m), `collisions` (collisions begun); with the tool, at the control ticks: "
+      "`contact_fraction` (share of ticks in contact), `max_normal_force`, `mean_normal_force` (N, the mean over "
+      "the ticks in contact), `max_penetration` (m); with the camera, at the control ticks: `max_cam_err` (rad), "
+      "`in_view_fraction`. Every metric accepts a window `{from: t0, to: t1}` (s, 0 <= from < to <= duration; "
+      "either may be left out): it is then computed over the samples with from <= t <= to (`final_*`: the last "
+      "such sample)";
   return {
       openBelow(number("limits.max_position", 0.0, inf, "m", d.limits.max_position,
                        "divergence bound on |p_W| (exit 3)")),
@@ -803,14 +864,15 @@ std::vector<KeySpec> limitsAndOutputKeys() {
             "simulation's. `auto`: the thread when the run logs at least 2000 rows and the process may run on two "
             "or more CPUs (its affinity mask; a CPU quota such as `docker --cpus=1` is not seen: set false there). "
             "The file is byte for byte the same either way; summary.json's `csv_writer_thread` says which ran"),
-      plain(K::kMap, "expect.<metric>", "`{max: v}` and/or `{min: v}`, finite numbers", "", metrics),
+      plain(K::kMap, "expect.<metric>", "`{max: v}` and/or `{min: v}`, finite numbers; optional `from`, `to` (s)", "",
+            metrics),
   };
 }
 
 std::vector<KeySpec> buildScenarioKeys() {
   std::vector<KeySpec> keys;
   for (auto&& section : {topAndStateKeys(), controllerKeys(), trajectoryKeys(), allocatorKeys(), integratorKeys(),
-                         limitsAndOutputKeys()}) {
+                         worldKeys(), limitsAndOutputKeys()}) {
     keys.insert(keys.end(), section.begin(), section.end());
   }
   return keys;
@@ -870,6 +932,8 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& s
   readIntegrator(top, s);
   readOutput(top, s);
   readLimits(top, s);
+  readWorld(top, dir, s);
+  readCamera(top, s);
   readExpect(top, s);
   top.finish();
 

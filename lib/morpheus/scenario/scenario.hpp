@@ -14,6 +14,7 @@
 #include "morpheus/control/trajectory.hpp"
 #include "morpheus/integrate/integrator.hpp"
 #include "morpheus/model/vehicle.hpp"
+#include "morpheus/world/world.hpp"
 
 namespace morpheus {
 
@@ -58,10 +59,21 @@ struct Limits {
   double max_residual = INFINITY; // N and N m, allocation residual (closed loop); inf = no check
 };
 
+// A metric threshold, over the whole run or over the window [from, to] (s) of simulated time.
 struct Expectation {
   std::string metric;
   bool has_max = false, has_min = false;
   double max = 0.0, min = 0.0;
+  bool windowed = false;  // from/to given
+  double from = 0.0, to = INFINITY;
+};
+
+// The camera's target (scenario `camera.target`), resolved at load to a point in W.
+struct CameraTarget {
+  enum class Kind { kNone, kPoint, kMesh, kPrimitive };
+  Kind kind = Kind::kNone;
+  std::string object;  // the mesh or primitive named
+  Eigen::Vector3d point_W = Eigen::Vector3d::Zero();  // m
 };
 
 struct Scenario {
@@ -84,15 +96,21 @@ struct Scenario {
   IntegratorConfig integrator;
   OutputConfig output;
   Limits limits;
+  WorldConfig world;           // meshes loaded at scenario load
+  CameraTarget camera_target;  // with the vehicle's camera
   std::vector<Expectation> expect;
 
   long numTicks() const;      // duration * control_rate, exactly an integer
   long ticksPerLog() const;   // control_rate / log_rate, exactly an integer
 };
 
-// Metrics that `expect` may name: every run, and closed-loop runs only.
+// Metrics that `expect` may name: every run, and closed-loop runs only; with a non-empty world,
+// with the tool, with the camera.
 const std::vector<std::string>& openLoopMetricNames();
 const std::vector<std::string>& closedLoopMetricNames();
+const std::vector<std::string>& worldMetricNames();
+const std::vector<std::string>& contactMetricNames();
+const std::vector<std::string>& cameraMetricNames();
 
 struct KeySpec;
 // The scenario's keys (README "Scenario schema"): types, the ranges the reader checks, defaults

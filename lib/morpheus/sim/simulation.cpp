@@ -15,6 +15,8 @@
 #include <signal.h>
 
 #include "morpheus/io/output.hpp"
+#include "morpheus/sim/metrics.hpp"
+#include "morpheus/sim/summary_world.hpp"
 
 namespace morpheus {
 
@@ -40,6 +42,12 @@ Simulation::Simulation(const Scenario& s)
       dt_(1.0 / s.control_rate),
       x_(initialState(s)),
       cmd_(s.mode == Scenario::ControlMode::kOpenLoop ? s.schedule.at(0.0) : ActuatorCommand{}) {
+  if (!s.world.empty()) {
+    world_ = std::make_unique<World>(s.world, s.vehicle);
+    collisions_.reserve(kMaxCollisionRecords);
+    // The one place the contact is wired: the integrator refreshes the tip's patch from the world.
+    if (toolOn()) integrator_.setContactSurface(world_.get());
+  }
   if (s.mode == Scenario::ControlMode::kGeometric) {
     allocator_.emplace(model_, s.allocator);
     // The actuators start at the command for the initial state (no start-up transient).
@@ -115,8 +123,38 @@ bool Simulation::integrateTick() {
 BodyWrench Simulation::currentWrench() const {
   StateVector xdot;
   BodyWrench w;
-  rhs(model_, cmd_, x_.data(), xdot.data(), &w);
+  rhs(model_, cmd_, x_.data(), xdot.data(), &w, nullptr, integrator_.contactPatch());
   return w;
+}
+
+void Simulation::sampleContact() {
+  if (toolOn()) contactSampleAt(model_, integrator_.contactPatch(), x_.data(), contact_);
+}
+
+void Simulation::sampleCamera() {
+  if (!cameraOn()) return;
+  const Eigen::Quaterniond q(x_[idx::kQ], x_[idx::kQ + 1], x_[idx::kQ + 2], x_[idx::kQ + 3]);
+  cameraSample(scenario_.vehicle.camera, x_.segment<3>(idx::kP), q.normalized().toRotationMatrix(),
+               scenario_.camera_target.point_W, camera_);
+}
+
+bool Simulation::sampleClearance() {
+  if (!world_) return false;
+  world_->clearance(x_, contact_.in_contact, clearance_);
+  const bool now = clearance_.collision;
+  const bool begins = now && (!colliding_ || clearance_.collision_part != colliding_part_ ||
+                              clearance_.collision_object != colliding_object_);
+  if (begins) {
+    ++collision_count_;
+    if (collisions_.size() < kMaxCollisionRecords) {
+      collisions_.push_back(CollisionRecord{time(), clearance_.collision_part, clearance_.collision_object,
+                                            x_.segment<3>(idx::kP)});
+    }
+  }
+  colliding_ = now;
+  colliding_part_ = now ? clearance_.collision_part : -1;
+  colliding_object_ = now ? clearance_.collision_object : -1;
+  return now && scenario_.world.stop_on_collision;
 }
 
 std::vector<std::string> csvColumns(const Scenario& s) {
@@ -134,6 +172,15 @@ std::vector<std::string> csvColumns(const Scenario& s) {
                           "omega{}_upper", "omega{}_lower"}) {
       c.push_back(fmt::format(fmt::runtime(f), i));
     }
+  }
+  if (s.vehicle.tool.contact.enabled) {
+    for (const char* k : {"fc_x", "fc_y", "fc_z", "fc_n", "penetration", "in_contact"}) c.emplace_back(k);
+  }
+  if (!s.world.empty()) {
+    for (const char* k : {"clearance", "nearest_part"}) c.emplace_back(k);
+  }
+  if (s.vehicle.camera.enabled) {
+    for (const char* k : {"cam_err", "cam_u", "cam_v", "target_in_view"}) c.emplace_back(k);
   }
   return c;
 }
@@ -158,30 +205,28 @@ namespace {
 
 constexpr int kMaxColumns = 96;
 
-struct Metrics {
-  double max_speed = 0.0, max_rate = 0.0;
-  double min_pz = INFINITY, max_pz = -INFINITY;
-  // closed loop, sampled at the control ticks
-  double max_psi = 0.0, max_theta = 0.0, max_ep = 0.0, sum_ep2 = 0.0, max_residual = 0.0;
-  long ticks = 0, saturated = 0;
-  void updateClosedLoop(const Simulation& sim) {
-    const TrackingErrors& e = sim.errors();
-    const double ep = e.e_p.norm();
-    max_psi = std::max(max_psi, e.psi);
-    max_theta = std::max(max_theta, e.theta);
-    max_ep = std::max(max_ep, ep);
-    sum_ep2 += ep * ep;
-    max_residual = std::max(max_residual, sim.allocation().residual);
-    saturated += sim.allocation().saturated ? 1 : 0;
-    ++ticks;
+// The contact, clearance and camera columns (csvColumns), from the last sample* calls.
+int fillWorldColumns(const Simulation& sim, double* row, int n) {
+  if (sim.toolOn()) {
+    const ContactSample& c = sim.contact();
+    for (int k = 0; k < 3; ++k) row[n++] = c.f_W[k];
+    row[n++] = c.normal_force;
+    row[n++] = c.penetration;
+    row[n++] = c.in_contact ? 1.0 : 0.0;
   }
-  void update(const StateVector& x) {
-    max_speed = std::max(max_speed, x.segment<3>(idx::kV).norm());
-    max_rate = std::max(max_rate, x.segment<3>(idx::kW).norm());
-    min_pz = std::min(min_pz, x[idx::kP + 2]);
-    max_pz = std::max(max_pz, x[idx::kP + 2]);
+  if (sim.world()) {
+    row[n++] = sim.clearance().distance;
+    row[n++] = static_cast<double>(sim.clearance().part);
   }
-};
+  if (sim.cameraOn()) {
+    const CameraSample& c = sim.camera();
+    row[n++] = c.cam_err;
+    row[n++] = c.u;
+    row[n++] = c.v;
+    row[n++] = c.in_view ? 1.0 : 0.0;
+  }
+  return n;
+}
 
 int fillRow(const Simulation& sim, double* row) {
   const StateVector& x = sim.state();
@@ -225,7 +270,7 @@ int fillRow(const Simulation& sim, double* row) {
     row[n++] = wu;
     row[n++] = wl;
   }
-  return n;
+  return fillWorldColumns(sim, row, n);
 }
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
@@ -262,8 +307,9 @@ class Progress {
 };
 
 struct LoopOutcome {
-  bool failed = false;  // a numerical failure (sim.failure() says which)
-  int stopped_by = 0;   // the signal that stopped the run, or 0
+  bool failed = false;    // a numerical failure (sim.failure() says which)
+  bool collided = false;  // a collision stopped the run (world.stop_on_collision)
+  int stopped_by = 0;     // the signal that stopped the run, or 0
 };
 
 int stopRequest(const RunOptions& opt) { return opt.stop_signal ? static_cast<int>(*opt.stop_signal) : 0; }
@@ -275,21 +321,27 @@ LoopOutcome runTicks(const Scenario& s, const RunOptions& opt, Simulation& sim, 
   const long n_ticks = s.numTicks();
   const long every = s.ticksPerLog();
   std::array<double, kMaxColumns> row{};
+  LoopOutcome out;
+  // A log sample: the clearance (FCL), the row; a collision that stops the run ends it here.
   auto logRow = [&] {
+    if (sim.sampleClearance()) out.collided = true;
+    metrics.updateLog(sim);
+    if (!csv) return;
     fillRow(sim, row.data());
     csv->row(row.data());
   };
-  LoopOutcome out;
   for (long k = 0;; ++k) {
     if (!sim.prepareTick()) {
       out.failed = true;
       break;
     }
-    if (sim.closedLoop()) metrics.updateClosedLoop(sim);
+    sim.sampleContact();
+    sim.sampleCamera();
+    metrics.updateTick(sim);
     out.stopped_by = stopRequest(opt);
     const bool last = k == n_ticks || out.stopped_by != 0;
-    if (csv && (k % every == 0 || last)) logRow();
-    if (last) break;
+    if (k % every == 0 || last) logRow();
+    if (last || out.collided) break;
     if (!sim.integrateTick()) {
       if (!sim.integrator().stopped()) {
         out.failed = true;
@@ -297,10 +349,10 @@ LoopOutcome runTicks(const Scenario& s, const RunOptions& opt, Simulation& sim, 
       }
       // Stopped inside the tick: the state is still tick k's, which gets its row.
       out.stopped_by = stopRequest(opt);
-      if (csv && k % every != 0) logRow();
+      if (k % every != 0) logRow();
       break;
     }
-    metrics.update(sim.state());
+    metrics.updateState(sim.time(), sim.state());
     progress.update(k, sim);
   }
   return out;
@@ -351,28 +403,6 @@ nlohmann::json integratorJson(const Scenario& s, const IntegratorStats& st) {
           {"jacobian_evals", st.jacobian_evals}};
 }
 
-std::map<std::string, double> metricValues(const Simulation& sim, const Metrics& m) {
-  const StateVector& x = sim.state();
-  std::map<std::string, double> values = {{"max_speed", m.max_speed}, {"max_rate", m.max_rate},
-                                          {"final_px", x[idx::kP]},   {"final_py", x[idx::kP + 1]},
-                                          {"final_pz", x[idx::kP + 2]}, {"min_pz", m.min_pz},
-                                          {"max_pz", m.max_pz}};
-  if (sim.closedLoop()) {
-    values["max_psi"] = m.max_psi;
-    values["max_theta"] = m.max_theta;
-    values["max_ep"] = m.max_ep;
-    values["rms_ep"] = m.ticks ? std::sqrt(m.sum_ep2 / double(m.ticks)) : 0.0;
-    values["final_ep"] = sim.errors().e_p.norm();
-    values["final_psi"] = sim.errors().psi;
-    values["final_theta"] = sim.errors().theta;
-    values["max_residual"] = m.max_residual;
-    values["saturated_fraction"] = m.ticks ? double(m.saturated) / double(m.ticks) : 0.0;
-    // Transits begun: those completed and the one under way, if any.
-    values["seam_transits"] = static_cast<double>(sim.seam().transits + (sim.seam().transit_arm >= 0 ? 1 : 0));
-  }
-  return values;
-}
-
 void addControllerJson(const Scenario& s, const Simulation& sim, nlohmann::json& j) {
   if (!sim.closedLoop()) {
     j["controller"] = {{"type", "open_loop"}};
@@ -388,28 +418,6 @@ void addControllerJson(const Scenario& s, const Simulation& sim, nlohmann::json&
                     {"gimbal_lock_hybrid", s.allocator.gimbal_lock_hybrid},
                     {"saturation", s.allocator.saturation == SaturationStrategy::kKeepTorque ? "keep_torque"
                                                                                              : "scale_wrench"}};
-}
-
-// Check the expectations (a run that did not complete passes none); a completed run with a
-// failed one gets exit code 1 and a line per failure in result.failed_expectations.
-nlohmann::json checkExpectations(const Scenario& s, const std::map<std::string, double>& values, bool completed,
-                                 RunResult& result) {
-  nlohmann::json ex = nlohmann::json::array();
-  for (const Expectation& e : s.expect) {
-    const double v = values.at(e.metric);
-    const bool above = e.has_max && !(v <= e.max), below = e.has_min && !(v >= e.min);
-    const bool pass = completed && !above && !below;
-    nlohmann::json o = {{"metric", e.metric}, {"value", v}, {"pass", pass}};
-    if (e.has_max) o["max"] = e.max;
-    if (e.has_min) o["min"] = e.min;
-    ex.push_back(o);
-    if (completed && !pass) {
-      result.failed_expectations.push_back(above ? fmt::format("{} = {} (max {})", e.metric, v, e.max)
-                                                 : fmt::format("{} = {} (min {})", e.metric, v, e.min));
-    }
-  }
-  if (!result.failed_expectations.empty()) result.exit_code = 1;
-  return ex;
 }
 
 // Blocks the stop signals while both output files are renamed, so that a second signal (which
@@ -446,8 +454,8 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   const long rows = n_ticks / every + 1 + (n_ticks % every != 0 ? 1 : 0);  // the samples and the final tick
   const bool writer_thread = s.output.csv && useWriterThread(s.output, rows);
   if (s.output.csv) csv = std::make_unique<CsvWriter>(opt.out_dir + "/trajectory.csv", csvColumns(s), writer_thread);
-  Metrics metrics;
-  metrics.update(sim.state());
+  Metrics metrics(s);
+  metrics.updateState(sim.time(), sim.state());
   LoopOutcome outcome;
   {
     Progress progress(s, opt.progress, wall0);
@@ -464,8 +472,8 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   j["scenario_file"] = s.file;
   j["seed"] = s.seed;
   j["version"] = MORPHEUS_VERSION;
-  j["status"] = outcome.failed ? "failed" : outcome.stopped_by ? "interrupted" : "ok";
-  j["partial"] = outcome.failed || outcome.stopped_by != 0;
+  j["status"] = outcome.failed ? "failed" : outcome.stopped_by ? "interrupted" : outcome.collided ? "collision" : "ok";
+  j["partial"] = outcome.failed || outcome.stopped_by != 0 || outcome.collided;
   if (outcome.failed) {
     result.exit_code = 3;
     result.message = failureMessage(sim);
@@ -476,6 +484,11 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     result.message = fmt::format("stopped by signal {} at t = {} s; outputs flushed and marked partial",
                                  outcome.stopped_by, sim.time());
     j["stopped_by_signal"] = outcome.stopped_by;
+  } else if (outcome.collided) {
+    result.exit_code = 1;
+    result.collision = true;
+    result.message = collisionMessage(sim);
+    j["collision"] = {{"time", sim.time()}, {"message", result.message}};
   }
   j["vehicle"] = vehicleJson(s);
   j["gravity"] = vec(s.gravity_W);
@@ -493,10 +506,11 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   j["real_time_factor"] = result.real_time_factor;
   j["integrator"] = integratorJson(s, result.stats);
   addControllerJson(s, sim, j);
-  const std::map<std::string, double> values = metricValues(sim, metrics);
-  j["metrics"] = values;
-  j["expectations"] = checkExpectations(s, values, !outcome.failed && !outcome.stopped_by, result);
-  if (result.exit_code == 1) j["status"] = "expectation_failed";
+  addWorldJson(s, sim, metrics, j);
+  j["metrics"] = metrics.values(sim, 0);
+  const bool completed = !outcome.failed && !outcome.stopped_by && !outcome.collided;
+  j["expectations"] = checkExpectations(s, sim, metrics, completed, result);
+  if (completed && result.exit_code == 1) j["status"] = "expectation_failed";
 
   // Text that is not UTF-8 (a file name, say) is written with U+FFFD in its place, never thrown.
   const std::string summary = opt.out_dir + "/summary.json";

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <csignal>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -11,9 +12,21 @@
 #include "morpheus/control/controller.hpp"
 #include "morpheus/model/dynamics.hpp"
 #include "morpheus/integrate/integrator.hpp"
+#include "morpheus/model/camera.hpp"
+#include "morpheus/model/contact.hpp"
 #include "morpheus/scenario/scenario.hpp"
+#include "morpheus/world/world.hpp"
 
 namespace morpheus {
+
+// A collision as recorded: its beginning (the first log sample at which a part other than the
+// tool tip touches the world object, after a sample where that part and object did not).
+struct CollisionRecord {
+  double t = 0.0;     // s
+  int part = -1;      // VehiclePart (world/world.hpp)
+  int object = -1;    // index into World::objectNames()
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  // m, the vehicle's position then
+};
 
 // Tick-by-tick simulation of a scenario, for the run loop and for tests.
 //   prepareTick(): command for tick k takes effect (ideal actuators snap to it; q renormalised).
@@ -55,8 +68,27 @@ class Simulation {
   const Allocator* allocator() const { return allocator_ ? &*allocator_ : nullptr; }
   // Closed loop: the allocator's seam state (transits) carried from tick to tick.
   const SeamState& seam() const { return seam_; }
-  // The wrench applied by the dynamics at the current state and command.
+  // The wrench applied by the dynamics at the current state and command (with the contact on
+  // the current patch).
   BodyWrench currentWrench() const;
+
+  // The world (scenario `world`, non-empty) and what the vehicle's parts see of it. Each sample*
+  // call computes at the current state; none allocates (the collision list is reserved up to
+  // kMaxCollisionRecords; collisionCount() counts beyond it).
+  const World* world() const { return world_.get(); }
+  bool toolOn() const { return scenario_.vehicle.tool.contact.enabled; }
+  bool cameraOn() const { return scenario_.vehicle.camera.enabled; }
+  void sampleContact();    // contact(): the tool tip on the integrator's patch (cheap: no FCL)
+  void sampleCamera();     // camera(): the target seen by the body camera (cheap)
+  // clearance(): FCL queries, the tip excluded while in contact (sample the contact first). A
+  // collision that begins here is recorded; true when it should stop the run (stop_on_collision).
+  bool sampleClearance();
+  const ContactSample& contact() const { return contact_; }
+  const CameraSample& camera() const { return camera_; }
+  const ClearanceResult& clearance() const { return clearance_; }
+  static constexpr std::size_t kMaxCollisionRecords = 1024;
+  const std::vector<CollisionRecord>& collisions() const { return collisions_; }
+  long collisionCount() const { return collision_count_; }
 
  private:
   const Scenario& scenario_;
@@ -77,6 +109,15 @@ class Simulation {
   SeamState seam_;
   bool have_command_ = false;
   void closedLoopCommand();
+  // The world, and what the last sample* calls found.
+  std::unique_ptr<World> world_;
+  ContactSample contact_;
+  CameraSample camera_;
+  ClearanceResult clearance_;
+  bool colliding_ = false;  // the last clearance sample had a collision
+  int colliding_part_ = -1, colliding_object_ = -1;
+  std::vector<CollisionRecord> collisions_;
+  long collision_count_ = 0;
 };
 
 StateVector initialState(const Scenario& s);
@@ -93,9 +134,12 @@ struct RunOptions {
 };
 
 struct RunResult {
-  int exit_code = 0;       // 0 ok, 1 an expectation failed, 3 simulation failed, 128 + signal if stopped
-  std::string message;     // diagnostic for exit code 3, or how the run was stopped
+  int exit_code = 0;       // 0 ok, 1 an expectation failed or a collision stopped the run, 3 simulation
+                           // failed, 128 + signal if stopped
+  std::string message;     // diagnostic for exit code 3, the collision that stopped the run, or how
+                           // the run was stopped
   std::vector<std::string> failed_expectations;  // exit code 1: "metric = value (max bound)"
+  bool collision = false;  // exit code 1: a collision stopped the run (message says where)
   double wall_time = 0.0;  // s
   double real_time_factor = 0.0;
   IntegratorStats stats;
