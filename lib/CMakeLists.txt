@@ -11,6 +11,10 @@ add_library(morpheus
   morpheus/control/controller.cpp
   morpheus/control/allocation.cpp
   morpheus/control/trajectory.cpp
+  morpheus/world/mesh.cpp
+  morpheus/world/world.cpp
+  morpheus/world/world_clearance.cpp
+  morpheus/world/world_patch.cpp
 )
 target_include_directories(morpheus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(morpheus PRIVATE ${MORPHEUS_WARNINGS})

@@ -70,6 +70,11 @@ enum VehiclePart : int {
 };
 const char* vehiclePartName(int part);  // "body", "rotor1_upper", ..., "tool_rod", "tool_tip"
 
+// The contact patch's gap error bound where contact is possible (m; docs/world.md "The contact
+// patch"): inside the validity ball either no contact is possible and the patch's gap is
+// positive, or the patch's gap is within this of the world's (exact on planar facets).
+constexpr double kPatchTolerance = 1e-5;
+
 struct ClearanceResult {
   double distance = INFINITY;     // m, smallest distance from a counted part to the world (<= 0: touching)
   int part = -1;                  // the nearest part (VehiclePart)
