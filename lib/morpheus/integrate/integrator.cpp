@@ -112,6 +112,7 @@ struct Integrator::Cvode {
   StateVector x_last;                    // reduced: the full state the last tick returned
   const ActuatorCommand* cmd = nullptr;  // the held input during one advance()
   ActuatorCommand cmd_last;              // the input held over the last tick
+  const ContactPatch* patch = nullptr;   // contact: the integrator's patch, else nullptr
   double t_last = 0.0;                   // where the last tick ended
   double h0_last = 0.0;                  // first step taken after the last restart, s
   bool initialized = false;              // CVODE holds a valid history ending at t_last
@@ -139,10 +140,21 @@ struct Integrator::Cvode {
   // The right-hand side of whichever state CVODE integrates.
   void eval(double t, const double* y, double* ydot) const {
     if (reduced) {
-      reducedRhs(*model, flow, t, y, ydot);
+      reducedRhs(*model, flow, t, y, ydot, patch);
     } else {
-      rhs(*model, *cmd, y, ydot);
+      rhs(*model, *cmd, y, ydot, nullptr, nullptr, patch);
     }
+  }
+
+  // CVODE's root functions: the contact events (only registered while contact acts).
+  static int rootFn(sunrealtype t, N_Vector y, sunrealtype* g, void* user_data) {
+    const auto* self = static_cast<const Cvode*>(user_data);
+    if (self->reduced) {
+      reducedContactEvents(*self->model, self->flow, t, N_VGetArrayPointer(y), *self->patch, g);
+    } else {
+      contactEventsAt(*self->model, *self->patch, N_VGetArrayPointer(y), g);
+    }
+    return 0;
   }
 
   const volatile std::sig_atomic_t* stop = nullptr;  // Integrator::setStopFlag
@@ -206,6 +218,7 @@ struct Integrator::Erk {
   }
   ActuatorFlow flow;
   ActuatorCommand cmd;
+  const ContactPatch* patch = nullptr;  // contact: the integrator's patch, else nullptr
   double h_next = 0.0;  // s, the step the previous tick would have taken next
   long base_steps = 0, base_rhs = 0, base_etf = 0;  // ARKODE's counters after the previous tick
   char last_error[512] = {0};
@@ -224,9 +237,18 @@ struct Integrator::Erk {
       return -1;
     }
     if (self->reduced) {
-      reducedRhs(*self->model, self->flow, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+      reducedRhs(*self->model, self->flow, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), self->patch);
     } else {
-      rhs(*self->model, self->cmd, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+      rhs(*self->model, self->cmd, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), nullptr, nullptr, self->patch);
+    }
+    return 0;
+  }
+  static int rootFn(sunrealtype t, N_Vector y, sunrealtype* g, void* user_data) {
+    const auto* self = static_cast<const Erk*>(user_data);
+    if (self->reduced) {
+      reducedContactEvents(*self->model, self->flow, t, N_VGetArrayPointer(y), *self->patch, g);
+    } else {
+      contactEventsAt(*self->model, *self->patch, N_VGetArrayPointer(y), g);
     }
     return 0;
   }
@@ -323,6 +345,57 @@ void Integrator::setStopFlag(const volatile std::sig_atomic_t* flag) {
   if (erk_) erk_->stop = flag;
 }
 
+// The contact event functions' root directions: the gap and the force's zero both ways, the
+// validity ball only when the tip leaves it.
+namespace {
+constexpr int kContactRootDirections[kNumContactEvents] = {0, 0, -1};
+}  // namespace
+
+void Integrator::setContactSurface(const ContactSurface* surface) {
+  surface_ = surface;
+  patch_ = ContactPatch{};
+  const bool on = contactOn();
+  const int n = on ? kNumContactEvents : 0;
+  int dirs[kNumContactEvents];  // SUNDIALS takes a non-const array
+  std::copy(kContactRootDirections, kContactRootDirections + kNumContactEvents, dirs);
+  if (cvode_) {
+    cvode_->patch = on ? &patch_ : nullptr;
+    check(CVodeRootInit(cvode_->mem, n, on ? &Cvode::rootFn : nullptr), "CVodeRootInit");
+    if (on) check(CVodeSetRootDirection(cvode_->mem, dirs), "CVodeSetRootDirection");
+    if (on) check(CVodeSetNoInactiveRootWarn(cvode_->mem), "CVodeSetNoInactiveRootWarn");
+    cvode_->initialized = false;  // the right-hand side changed: restart at the next tick
+  }
+  if (erk_) {
+    erk_->patch = on ? &patch_ : nullptr;
+    check(ERKStepRootInit(erk_->mem, n, on ? &Erk::rootFn : nullptr), "ERKStepRootInit");
+    if (on) check(ERKStepSetRootDirection(erk_->mem, dirs), "ERKStepSetRootDirection");
+    if (on) check(ERKStepSetNoInactiveRootWarn(erk_->mem), "ERKStepSetNoInactiveRootWarn");
+  }
+}
+
+const ContactPatch* Integrator::contactPatch() const { return contactOn() ? &patch_ : nullptr; }
+
+void Integrator::refreshPatchAt(const double* x) {
+  surface_->refreshPatch(tipPositionW(model_, x), model_.params.tool.contact.tip_radius, patch_);
+  ++stats_.patch_refreshes;
+}
+
+bool Integrator::refreshPatchIfOutside(const double* x) {
+  if (!contactOn()) return false;
+  if (patch_.valid && !(patch_.radius <= (tipPositionW(model_, x) - patch_.centre_W).norm())) return false;
+  refreshPatchAt(x);
+  return true;
+}
+
+void Integrator::onContactRoots(double t, const int* rootsfound, const double* y) {
+  for (int i = 0; i < kNumContactEvents; ++i) {
+    if (rootsfound[i] == 0) continue;
+    contact_log_.add(t, i, rootsfound[i]);
+    ++stats_.contact_events;
+  }
+  if (rootsfound[2] != 0) refreshPatchAt(y);
+}
+
 bool Integrator::keepsHistoryAcrossInputChanges() const {
   return cvode_ && cvode_->reduced && config_.continue_history;
 }
@@ -330,39 +403,130 @@ bool Integrator::keepsHistoryAcrossInputChanges() const {
 bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, StateVector& x) {
   ++stats_.ticks;
   stopped_ = false;
+  // A patch refreshed at the tick's start changes the right-hand side: CVODE restarts.
+  if (refreshPatchIfOutside(x.data()) && cvode_) cvode_->initialized = false;
   if (config_.method == IntegratorMethod::kRk4) return advanceRk4(t0, t1, cmd, x);
   if (erk_) return advanceErk(t0, t1, cmd, x);
   return advanceCvode(t0, t1, cmd, x);
 }
 
-// Fixed-step RK4 on the full state: `substeps` steps per tick.
-bool Integrator::advanceRk4(double t0, double t1, const ActuatorCommand& cmd, StateVector& x) {
-  const int n = config_.substeps;
-  const double h = (t1 - t0) / n;
+// One RK4 step of length h from x0 into x (x may be x0), then the servo projection.
+void Integrator::rk4Step(const ActuatorCommand& cmd, double h, const StateVector& x0, StateVector& x) const {
+  const ContactPatch* patch = contactPatch();
   StateVector k1, k2, k3, k4, tmp;
   // The gimbal angles' sines and cosines once per step; the stages, a fraction of a step away,
   // get theirs by angle addition (gimbalTrigFrom: the same values to rounding).
   GimbalTrig g0, g;
-  for (int s = 0; s < n; ++s) {
-    gimbalTrig(x.data(), g0);
-    rhs(model_, cmd, x.data(), k1.data(), nullptr, &g0);
-    tmp = x + 0.5 * h * k1;
-    gimbalTrigFrom(tmp.data(), x.data(), g0, g);
-    rhs(model_, cmd, tmp.data(), k2.data(), nullptr, &g);
-    tmp = x + 0.5 * h * k2;
-    gimbalTrigFrom(tmp.data(), x.data(), g0, g);
-    rhs(model_, cmd, tmp.data(), k3.data(), nullptr, &g);
-    tmp = x + h * k3;
-    gimbalTrigFrom(tmp.data(), x.data(), g0, g);
-    rhs(model_, cmd, tmp.data(), k4.data(), nullptr, &g);
-    x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-    // Second-order servo constraints: the step may cross a stop or the rate limit (its stages
-    // straddle the kink); project onto the constraint set, the impact at the step's end.
-    projectServoStates(model_, x.data());
+  gimbalTrig(x0.data(), g0);
+  rhs(model_, cmd, x0.data(), k1.data(), nullptr, &g0, patch);
+  tmp = x0 + 0.5 * h * k1;
+  gimbalTrigFrom(tmp.data(), x0.data(), g0, g);
+  rhs(model_, cmd, tmp.data(), k2.data(), nullptr, &g, patch);
+  tmp = x0 + 0.5 * h * k2;
+  gimbalTrigFrom(tmp.data(), x0.data(), g0, g);
+  rhs(model_, cmd, tmp.data(), k3.data(), nullptr, &g, patch);
+  tmp = x0 + h * k3;
+  gimbalTrigFrom(tmp.data(), x0.data(), g0, g);
+  rhs(model_, cmd, tmp.data(), k4.data(), nullptr, &g, patch);
+  x = x0 + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  // Second-order servo constraints: the step may cross a stop or the rate limit (its stages
+  // straddle the kink); project onto the constraint set, the impact at the step's end.
+  projectServoStates(model_, x.data());
+}
+
+// Fixed-step RK4 on the full state: `substeps` steps per tick; with contact, a step in which a
+// contact event function changes sign is split at the zero (rk4SubstepWithEvents).
+bool Integrator::advanceRk4(double t0, double t1, const ActuatorCommand& cmd, StateVector& x) {
+  const int n = config_.substeps;
+  const double h = (t1 - t0) / n;
+  const long evals_before = rk4_event_evals_;
+  if (contactOn()) {
+    double g[kNumContactEvents];
+    contactEventsAt(model_, patch_, x.data(), g);
+    for (int s = 0; s < n; ++s) rk4SubstepWithEvents(cmd, t0 + s * h, h, x, g);
+  } else {
+    for (int s = 0; s < n; ++s) rk4Step(cmd, h, x, x);
   }
   stats_.steps += n;
-  stats_.rhs_evals += 4L * n;
+  stats_.rhs_evals += 4L * n + 4L * (rk4_event_evals_ - evals_before);
   return true;
+}
+
+namespace {
+// Contact event function i changed sign from a to b in the direction it is watched.
+inline bool contactCrossed(int i, double a, double b) {
+  const bool down = a > 0.0 && b <= 0.0, up = a < 0.0 && b >= 0.0;
+  return kContactRootDirections[i] < 0 ? down : (down || up);
+}
+}  // namespace
+
+// One RK4 step [t, t + h] that stops at the contact events: when an event function changes sign
+// over the step, the zero is located on the one-step map tau -> RK4(x0, tau) (the same map RK4
+// would follow within the step) by the Illinois variant of regula falsi, the step is taken to
+// the far side of the zero (the function's new sign), the event is logged (at [2] the patch is
+// refreshed), and the rest of the step is integrated from there the same way. g_start holds the
+// event functions at the step's start and receives them at its end.
+void Integrator::rk4SubstepWithEvents(const ActuatorCommand& cmd, double t, double h, StateVector& x,
+                                      double* g_start) {
+  constexpr int kMaxEventsPerStep = 8;
+  double left = h;
+  for (int ev = 0;; ++ev) {
+    const StateVector x0 = x;
+    rk4Step(cmd, left, x0, x);
+    double g_end[kNumContactEvents];
+    contactEventsAt(model_, patch_, x.data(), g_end);
+    // The earliest zero over the functions that crossed.
+    double tau_best = INFINITY;
+    int which = -1, dir = 0;
+    for (int i = 0; i < kNumContactEvents && ev < kMaxEventsPerStep; ++i) {
+      if (!contactCrossed(i, g_start[i], g_end[i])) continue;
+      double lo = 0.0, hi = left, g_lo = g_start[i], g_hi = g_end[i];
+      int side = 0;  // Illinois: the end kept twice in a row has its value halved
+      StateVector xm;
+      for (int it = 0; it < 100 && hi - lo > 2.0 * DBL_EPSILON * std::max(std::abs(t) + hi, 1e-3); ++it) {
+        double tm = hi - g_hi * (hi - lo) / (g_hi - g_lo);
+        if (!(tm > lo && tm < hi)) tm = 0.5 * (lo + hi);
+        rk4Step(cmd, tm, x0, xm);
+        ++rk4_event_evals_;
+        double gm[kNumContactEvents];
+        contactEventsAt(model_, patch_, xm.data(), gm);
+        if (gm[i] == 0.0) {
+          hi = tm;
+          break;
+        }
+        if (contactCrossed(i, g_start[i], gm[i])) {
+          hi = tm;
+          g_hi = gm[i];
+          if (side == -1) g_lo *= 0.5;
+          side = -1;
+        } else {
+          lo = tm;
+          g_lo = gm[i];
+          if (side == 1) g_hi *= 0.5;
+          side = 1;
+        }
+      }
+      if (hi < tau_best) {
+        tau_best = hi;
+        which = i;
+        dir = g_end[i] > g_start[i] ? 1 : -1;
+      }
+    }
+    if (which < 0) {
+      std::copy(g_end, g_end + kNumContactEvents, g_start);
+      return;
+    }
+    if (tau_best < left) {
+      rk4Step(cmd, tau_best, x0, x);
+      ++rk4_event_evals_;
+    }
+    contact_log_.add(t + (h - left) + tau_best, which, dir);
+    ++stats_.contact_events;
+    if (which == 2) refreshPatchAt(x.data());
+    contactEventsAt(model_, patch_, x.data(), g_start);
+    left -= tau_best;
+    if (!(left > 0.0)) return;
+  }
 }
 
 // CVODE over one tick: continue the history or restart, then step to t1 (one step at a time,
@@ -416,15 +580,24 @@ bool Integrator::advanceCvode(double t0, double t1, const ActuatorCommand& cmd, 
     // A second-order servo met a constraint within the step: restart at the event from the
     // projected state (the impact on a stop), unless at t1, where that state is returned.
     const bool hit = flag >= 0 && events && c.events.afterStep(model_, t_lo, t, y, c.n, dky);
-    if (hit && t < t1) {
+    // A contact event (CVODE's root finding; ignored when a servo event came first: the restart
+    // there finds it again): log it, refresh the patch at [2], and restart at the root so that
+    // no step straddles the kink.
+    const bool root = flag == CV_ROOT_RETURN && !hit;
+    if (root) {
+      int found[kNumContactEvents] = {};
+      CVodeGetRootInfo(c.mem, found);
+      onContactRoots(t, found, y);
+    }
+    if ((hit || root) && t < t1) {
       addCvodeStats();
       flag = CVodeReInit(c.mem, t, c.y);
       if (flag == CV_SUCCESS) flag = CVodeSetStopTime(c.mem, t1);
       c.base = {};
       ++stats_.restarts;
-    } else if (hit) {
-      // Projected at t1: CVODE's own history still holds the unprojected state, so the next
-      // tick restarts from the projected one instead of continuing that history.
+    } else if (hit || root) {
+      // Projected (or the patch refreshed) at t1: the next tick restarts from the state returned
+      // instead of continuing CVODE's history.
       c.initialized = false;
     }
   }
@@ -500,8 +673,16 @@ bool Integrator::advanceErk(double t0, double t1, const ActuatorCommand& cmd, St
     const double t_lo = t;
     flag = ERKStepEvolve(e.mem, t1, e.y, &t, events ? ARK_ONE_STEP : ARK_NORMAL);
     const auto dky = [&e](double s, N_Vector out) { return ERKStepGetDky(e.mem, s, 0, out); };
-    // A second-order servo met a constraint within the step: restart there (as with CVODE).
-    if (flag >= 0 && events && e.events.afterStep(model_, t_lo, t, y, n, dky) && t < t1) {
+    // A second-order servo met a constraint within the step, or a contact event function a
+    // zero: restart there (as with CVODE).
+    const bool hit = flag >= 0 && events && e.events.afterStep(model_, t_lo, t, y, n, dky);
+    const bool root = flag == ARK_ROOT_RETURN && !hit;
+    if (root) {
+      int found[kNumContactEvents] = {};
+      ERKStepGetRootInfo(e.mem, found);
+      onContactRoots(t, found, y);
+    }
+    if ((hit || root) && t < t1) {
       flag = ERKStepReset(e.mem, t, e.y);
       if (flag == ARK_SUCCESS) flag = ERKStepSetStopTime(e.mem, t1);
       ++stats_.restarts;

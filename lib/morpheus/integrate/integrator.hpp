@@ -17,6 +17,7 @@
 #include <string>
 
 #include "morpheus/model/actuator_flow.hpp"
+#include "morpheus/model/contact.hpp"
 #include "morpheus/model/dynamics.hpp"
 
 namespace morpheus {
@@ -66,8 +67,34 @@ struct IntegratorStats {
   long nonlinear_failures = 0; // nonlinear-solver convergence failures
   long jacobian_evals = 0;     // BDF only
   long restarts = 0;           // CVODE reinitialisations (input or state changed at a tick, or a
-                               // second-order servo met a constraint within one)
+                               // second-order servo met a constraint within one, or a contact event)
   bool exact_actuators = false;  // the reduced, exact-actuator formulation was used
+  long contact_events = 0;     // contact event-function zeros located (onset, release, force
+                               // reaching zero, the tip leaving the patch's ball), each counted once
+  long patch_refreshes = 0;    // ContactSurface::refreshPatch calls (tick starts and events [2])
+};
+
+// The last contact events located within the ticks (root finding; RK4: its own search), oldest
+// first, in a fixed ring (no allocation).
+struct ContactEvent {
+  double t = 0.0;      // s
+  int function = -1;   // index into contactEvents() (0 gap, 1 force zero, 2 ball left)
+  int direction = 0;   // +1 the function rose through zero, -1 it fell
+};
+struct ContactEventLog {
+  static constexpr int kCapacity = 64;
+  long count = 0;      // events ever recorded
+  ContactEvent ring[kCapacity];
+  int size() const { return static_cast<int>(count < kCapacity ? count : kCapacity); }
+  // i-th oldest retained event, 0 <= i < size()
+  const ContactEvent& at(int i) const {
+    const long first = count < kCapacity ? 0 : count - kCapacity;
+    return ring[(first + i) % kCapacity];
+  }
+  void add(double t, int function, int direction) {
+    ring[count % kCapacity] = ContactEvent{t, function, direction};
+    ++count;
+  }
 };
 
 class Integrator {
@@ -88,6 +115,23 @@ class Integrator {
   void setStopFlag(const volatile std::sig_atomic_t* flag);
   bool stopped() const { return stopped_; }  // the last advance() was cut short by the stop flag
 
+  // Tool-tip contact (model/contact.hpp, docs/contact.md) with `surface`; nullptr (the default)
+  // turns it off. Contact acts when the model has a tool (params.tool.contact.enabled) and a
+  // surface is set; otherwise every method is bitwise the contact-free one. The integrator owns
+  // the patch the right-hand side uses: at the start of every tick it calls
+  // surface->refreshPatch(p_T, r, patch) when the patch is invalid or the tip centre p_T is
+  // outside its validity ball, and within a tick at the event where the tip leaves the ball
+  // (the integrator then restarts there). `surface` must outlive the integrator (or the next
+  // call). Call between ticks; it allocates (the root finders' memory), advance() does not.
+  void setContactSurface(const ContactSurface* surface);
+  // The patch the last tick ended with (and the next tick starts from, unless refreshed):
+  // nullptr while contact does not act. For a log row at a tick, rhs(..., contactPatch()) gives
+  // the wrench with its contact part and contactSampleAt(model, contactPatch(), x, sample) the
+  // contact's force, penetration and state.
+  const ContactPatch* contactPatch() const;
+  bool contactOn() const { return surface_ != nullptr && model_.params.tool.contact.enabled; }
+  const ContactEventLog& contactEventLog() const { return contact_log_; }
+
   const IntegratorStats& stats() const { return stats_; }
   const std::string& error() const { return error_; }
   const IntegratorConfig& config() const { return config_; }
@@ -103,6 +147,18 @@ class Integrator {
   bool advanceRk4(double t0, double t1, const ActuatorCommand& cmd, StateVector& x);
   bool advanceCvode(double t0, double t1, const ActuatorCommand& cmd, StateVector& x);
   void addCvodeStats();  // add CVODE's counters since the last call (or reinit) to stats_
+  // Contact: refresh the patch if invalid or the tip of state x (full or reduced) is outside its
+  // ball; true if refreshed.
+  bool refreshPatchIfOutside(const double* x);
+  void refreshPatchAt(const double* x);
+  // A root of the contact events at t (rootsfound from the solver): log, refresh at [2].
+  void onContactRoots(double t, const int* rootsfound, const double* y);
+  void rk4Step(const ActuatorCommand& cmd, double h, const StateVector& x0, StateVector& x) const;
+  void rk4SubstepWithEvents(const ActuatorCommand& cmd, double t, double h, StateVector& x, double* g_start);
+  const ContactSurface* surface_ = nullptr;
+  ContactPatch patch_;
+  ContactEventLog contact_log_;
+  long rk4_event_evals_ = 0;  // extra RK4 steps taken to locate contact events
   const Model& model_;
   IntegratorConfig config_;
   IntegratorStats stats_;

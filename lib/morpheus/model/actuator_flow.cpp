@@ -153,19 +153,39 @@ inline ArmSums armSums(const Model& m, const GimbalTrig& g, const double* omega)
 
 }  // namespace
 
-void reducedRhs(const Model& m, const ActuatorFlow& flow, double t, const double* y, double* ydot) {
+void reducedRhs(const Model& m, const ActuatorFlow& flow, double t, const double* y, double* ydot,
+                const ContactPatch* patch) {
   GimbalTrig g;
   double omega[kNumRotors];
   flow.trigAt(t, g, omega);
-  const ArmSums s = armSums(m, g, omega);
+  ArmSums s = armSums(m, g, omega);
   const Eigen::Quaterniond q_WB(y[ridx::kQ], y[ridx::kQ + 1], y[ridx::kQ + 2], y[ridx::kQ + 3]);
   const Eigen::Map<const Eigen::Vector3d> L_B(y + ridx::kL);
   const Eigen::Vector3d w_B = m.J_B_inv * (L_B - s.h_B);
+  if (contactActive(m, patch)) {
+    ContactSample c;
+    contactSample(m.params.tool.contact, *patch, Eigen::Map<const Eigen::Vector3d>(y + ridx::kP),
+                  Eigen::Map<const Eigen::Vector3d>(y + ridx::kV), q_WB.normalized().toRotationMatrix(), w_B, c);
+    s.f_B += c.f_B;
+    s.tau_B += c.tau_B;
+  }
   Eigen::Map<Eigen::Vector3d>(ydot + ridx::kP) = Eigen::Map<const Eigen::Vector3d>(y + ridx::kV);
   // As in rhs(): rotate with the normalised quaternion.
   Eigen::Map<Eigen::Vector3d>(ydot + ridx::kV) = m.g_W + q_WB.normalized() * s.f_B / m.mass;
   quaternionRate(y + ridx::kQ, w_B, ydot + ridx::kQ);
   Eigen::Map<Eigen::Vector3d>(ydot + ridx::kL) = s.tau_B - w_B.cross(L_B);
+}
+
+void reducedContactEvents(const Model& m, const ActuatorFlow& flow, double t, const double* y,
+                          const ContactPatch& patch, double* g) {
+  GimbalTrig trig;
+  double omega[kNumRotors];
+  flow.trigAt(t, trig, omega);
+  const Eigen::Vector3d h_B = armSums(m, trig, omega).h_B;
+  const Eigen::Vector3d w_B = m.J_B_inv * (Eigen::Map<const Eigen::Vector3d>(y + ridx::kL) - h_B);
+  const Eigen::Quaterniond q_WB(y[ridx::kQ], y[ridx::kQ + 1], y[ridx::kQ + 2], y[ridx::kQ + 3]);
+  contactEvents(m.params.tool.contact, patch, Eigen::Map<const Eigen::Vector3d>(y + ridx::kP),
+                Eigen::Map<const Eigen::Vector3d>(y + ridx::kV), q_WB.normalized().toRotationMatrix(), w_B, g);
 }
 
 void toReduced(const Model& m, const double* x, double* y) {

@@ -70,8 +70,13 @@ class ActuatorFlow {
   void servoTrig(int k, double tau, double e_ts, double& s, double& c) const;
 };
 
-// Body right-hand side y' = f(t, y) for the reduced state, actuators from `flow` at t.
-void reducedRhs(const Model& model, const ActuatorFlow& flow, double t, const double* y, double* ydot);
+// Body right-hand side y' = f(t, y) for the reduced state, actuators from `flow` at t; with
+// contactActive(model, patch) the tool-tip contact wrench joins the body wrench (as in rhs()).
+void reducedRhs(const Model& model, const ActuatorFlow& flow, double t, const double* y, double* ydot,
+                const ContactPatch* patch = nullptr);
+// The contact event functions (kNumContactEvents, model/contact.hpp) of a reduced state at t.
+void reducedContactEvents(const Model& model, const ActuatorFlow& flow, double t, const double* y,
+                          const ContactPatch& patch, double* g);
 
 // Full state -> reduced state (L_B = J w_B + h_B).
 void toReduced(const Model& model, const double* x, double* y);

@@ -214,21 +214,54 @@ BodyWrench bodyWrench(const Model& m, const double* x, const double* xdot, const
 }
 
 void rhs(const Model& m, const ActuatorCommand& cmd, const double* x, double* xdot, BodyWrench* wrench_out,
-         const GimbalTrig* trig) {
+         const GimbalTrig* trig, const ContactPatch* patch) {
   actuatorDerivatives(m, cmd, x, xdot);
-  const BodyWrench wr = bodyWrench(m, x, xdot, trig);
+  BodyWrench wr = bodyWrench(m, x, xdot, trig);
 
   const Eigen::Map<const Eigen::Vector3d> v_W(x + idx::kV);
   const Eigen::Quaterniond q_WB(x[idx::kQ], x[idx::kQ + 1], x[idx::kQ + 2], x[idx::kQ + 3]);
   const Eigen::Vector3d w_B = Eigen::Map<const Eigen::Vector3d>(x + idx::kW);
+  // Without contact the sum of the three torques, as before the contact existed (bitwise).
+  Eigen::Vector3d tau_B = wr.tau_lever_B + wr.tau_drag_B + wr.tau_rotor_B;
+  if (contactActive(m, patch)) {
+    ContactSample c;
+    contactSampleAt(m, patch, x, c);
+    wr.f_contact_B = c.f_B;
+    wr.tau_contact_B = c.tau_B;
+    wr.f_B += c.f_B;
+    tau_B += c.tau_B;
+  }
 
   Eigen::Map<Eigen::Vector3d>(xdot + idx::kP) = v_W;
   // The quaternion may drift slightly off unit length between ticks; rotate with the normalised one.
   Eigen::Map<Eigen::Vector3d>(xdot + idx::kV) = m.g_W + q_WB.normalized() * wr.f_B / m.mass;
   quaternionRate(x + idx::kQ, w_B, xdot + idx::kQ);
   const Eigen::Vector3d Jw = m.J_B * w_B;
-  Eigen::Map<Eigen::Vector3d>(xdot + idx::kW) = m.J_B_inv * (wr.tau_B() - w_B.cross(Jw));
+  Eigen::Map<Eigen::Vector3d>(xdot + idx::kW) = m.J_B_inv * (tau_B - w_B.cross(Jw));
   if (wrench_out) *wrench_out = wr;
+}
+
+Eigen::Vector3d tipPositionW(const Model& m, const double* x) {
+  const Eigen::Quaterniond q_WB(x[idx::kQ], x[idx::kQ + 1], x[idx::kQ + 2], x[idx::kQ + 3]);
+  return Eigen::Map<const Eigen::Vector3d>(x + idx::kP) + q_WB.normalized() * m.params.tool.contact.p_BT;
+}
+
+void contactSampleAt(const Model& m, const ContactPatch* patch, const double* x, ContactSample& out) {
+  if (!contactActive(m, patch)) {
+    out = ContactSample{};
+    return;
+  }
+  const Eigen::Quaterniond q_WB(x[idx::kQ], x[idx::kQ + 1], x[idx::kQ + 2], x[idx::kQ + 3]);
+  contactSample(m.params.tool.contact, *patch, Eigen::Map<const Eigen::Vector3d>(x + idx::kP),
+                Eigen::Map<const Eigen::Vector3d>(x + idx::kV), q_WB.normalized().toRotationMatrix(),
+                Eigen::Map<const Eigen::Vector3d>(x + idx::kW), out);
+}
+
+void contactEventsAt(const Model& m, const ContactPatch& patch, const double* x, double* g) {
+  const Eigen::Quaterniond q_WB(x[idx::kQ], x[idx::kQ + 1], x[idx::kQ + 2], x[idx::kQ + 3]);
+  contactEvents(m.params.tool.contact, patch, Eigen::Map<const Eigen::Vector3d>(x + idx::kP),
+                Eigen::Map<const Eigen::Vector3d>(x + idx::kV), q_WB.normalized().toRotationMatrix(),
+                Eigen::Map<const Eigen::Vector3d>(x + idx::kW), g);
 }
 
 void setActuatorsToCommand(const ActuatorCommand& cmd, StateVector& x) {

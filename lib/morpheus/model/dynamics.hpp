@@ -107,12 +107,15 @@ struct ActuatorCommand {
 };
 
 // Body wrench (everything except gravity), in B about the centre of mass, split by source.
+// f_B is the total force (thrust + contact); f_contact_B its contact part.
 struct BodyWrench {
-  Eigen::Vector3d f_B = Eigen::Vector3d::Zero();           // N
+  Eigen::Vector3d f_B = Eigen::Vector3d::Zero();           // N, total
   Eigen::Vector3d tau_lever_B = Eigen::Vector3d::Zero();   // N m, p_BAi x thrust
   Eigen::Vector3d tau_drag_B = Eigen::Vector3d::Zero();    // N m, aerodynamic drag reaction
   Eigen::Vector3d tau_rotor_B = Eigen::Vector3d::Zero();   // N m, -(h' + w x h)
-  Eigen::Vector3d tau_B() const { return tau_lever_B + tau_drag_B + tau_rotor_B; }
+  Eigen::Vector3d f_contact_B = Eigen::Vector3d::Zero();   // N, tool-tip contact force (in f_B)
+  Eigen::Vector3d tau_contact_B = Eigen::Vector3d::Zero(); // N m, its moment p_BC x f_contact_B
+  Eigen::Vector3d tau_B() const { return tau_lever_B + tau_drag_B + tau_rotor_B + tau_contact_B; }
 };
 
 // Constant, validated model (structure and parameters). Build once; step many times.
@@ -168,9 +171,24 @@ bool projectServoStates(const Model& model, double* x);
 BodyWrench bodyWrench(const Model& model, const double* x, const double* xdot, const GimbalTrig* trig = nullptr);
 
 // Full right-hand side x' = f(x, u). `wrench_out` (optional) receives the wrench applied; `trig`
-// (optional) the sines and cosines of x's gimbal angles (else computed).
+// (optional) the sines and cosines of x's gimbal angles (else computed). `patch` (optional): the
+// tool-tip contact patch held over the tick (model/contact.hpp); the contact force and torque of
+// model.params.tool.contact on it join the body wrench when contactActive(model, patch). Without
+// it the right-hand side is bitwise the contact-free one.
 void rhs(const Model& model, const ActuatorCommand& cmd, const double* x, double* xdot,
-         BodyWrench* wrench_out = nullptr, const GimbalTrig* trig = nullptr);
+         BodyWrench* wrench_out = nullptr, const GimbalTrig* trig = nullptr, const ContactPatch* patch = nullptr);
+
+// Contact acts: the vehicle has a tool (params.tool.contact.enabled) and a valid patch is given.
+inline bool contactActive(const Model& model, const ContactPatch* patch) {
+  return patch != nullptr && patch->valid && model.params.tool.contact.enabled;
+}
+// The tool tip's centre p_T = p_W + R_WB p_BT (m, W) of a full or reduced state (p_W and q_WB
+// share their indices).
+Eigen::Vector3d tipPositionW(const Model& model, const double* x);
+// The contact sample (model/contact.hpp) of a full state x on `patch` (empty without contact).
+void contactSampleAt(const Model& model, const ContactPatch* patch, const double* x, ContactSample& out);
+// The contact event functions (kNumContactEvents) of a full state x.
+void contactEventsAt(const Model& model, const ContactPatch& patch, const double* x, double* g);
 
 // Rotor angular momentum relative to the body, h_B = sum_ij I_r s_j W_ij u_i (N m s), from the
 // actuator states of a full state vector.
