@@ -32,3 +32,8 @@ endif()
 # The library's folders are layers: no include reaches up (tests/check_layers.py).
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME LibraryLayers COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py)
+
+# The committed meshes are exactly what tools/make_meshes.py makes (byte for byte), and each is
+# closed (or open only at its documented ends), consistently oriented and to size (docs/meshes.md).
+add_test(NAME MeshesReproducible
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/make_meshes.py --check)
