@@ -216,7 +216,7 @@ TEST(NoAllocation, WorldContactAndCameraTicks) {
   // The press: onset at about 5.6 s, the push from 8 s; counted from 5 s to 9 s (onset included).
   for (const char* method : {"cvode_adams", "rk4"}) {
     const Scenario s = loadScenario(kScenarios + "wall_press.yaml",
-                                    {"vehicle.camera.enabled=true", "camera={target: {primitive: wall}}",
+                                    {"vehicle.camera.enabled=true", "camera={target: [3.0, 0.2, 1.1]}",
                                      std::string("integrator.method=") + method});
     WorldSeen seen;
     EXPECT_EQ(worldAllocationsPerRun(s, 4000, 5000, seen), 0) << method;

@@ -257,7 +257,9 @@ TEST(WorldContact, WallPressMeetsItsExpectationsAndColumnsAgree) {
       EXPECT_NEAR(fn, k * std::pow(d, e), 1e-3 * fn) << t;
       EXPECT_NEAR(csv.at(i, "fc_x"), -fn, 0.35 * fn) << t;  // normal -x plus friction of at most mu f_n
     }
-    if (t < 4.0 || t > 19.0) EXPECT_EQ(csv.at(i, "in_contact"), 0.0) << t;
+    if (t < 4.0 || t > 19.0) {
+      EXPECT_EQ(csv.at(i, "in_contact"), 0.0) << t;
+    }
   }
   EXPECT_NEAR(j["metrics"]["max_normal_force"].get<double>(), max_fn, 0.5) << "metric at ticks vs rows at 100 Hz";
   EXPECT_EQ(j["metrics"]["collisions"], 0.0);
@@ -323,8 +325,12 @@ TEST(WorldExpect, WindowJudgesOnlyItsSamples) {
   };
   const auto [held, hj] = run("{max_ep: {max: 0.001, from: 2, to: 3.9}}");
   EXPECT_EQ(held.code, 0) << held.output;
-  EXPECT_EQ(hj["expectations"][0]["from"], 2.0);
-  EXPECT_LT(hj["expectations"][0]["value"].get<double>(), 0.001);
+  nlohmann::json windowed;
+  for (const auto& e : hj["expectations"]) {
+    if (e["metric"] == "max_ep") windowed = e;
+  }
+  EXPECT_EQ(windowed["from"], 2.0);
+  EXPECT_LT(windowed["value"].get<double>(), 0.001);
   EXPECT_GE(hj["metrics"]["max_ep"].get<double>(), 0.4) << "the whole run's max_ep includes the step";
   const auto [stepped, sj] = run("{max_ep: {max: 0.001, from: 2, to: 4.5}}");
   EXPECT_EQ(stepped.code, 1) << stepped.output;

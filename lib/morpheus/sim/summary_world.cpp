@@ -116,10 +116,9 @@ std::string collisionMessage(const Simulation& sim) {
   const Eigen::Vector3d p = sim.state().segment<3>(idx::kP);
   const std::string object = c.collision_object >= 0 ? sim.world()->objectNames().at(c.collision_object) : "?";
   return fmt::format(
-      "collision at t = {} s: vehicle part '{}' touches world object '{}' (vehicle at [{}, {}, {}] m, contact near "
-      "[{}, {}, {}] m); stopped (world.stop_on_collision), outputs complete up to this sample",
-      sim.time(), vehiclePartName(c.collision_part), object, p.x(), p.y(), p.z(), c.p_world_W.x(), c.p_world_W.y(),
-      c.p_world_W.z());
+      "collision at t = {} s: vehicle part '{}' touches world object '{}' (vehicle at [{}, {}, {}] m); stopped "
+      "(world.stop_on_collision), outputs complete up to this sample",
+      sim.time(), vehiclePartName(c.collision_part), object, p.x(), p.y(), p.z());
 }
 
 }  // namespace morpheus

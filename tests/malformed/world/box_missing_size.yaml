@@ -1,5 +1,5 @@
 # expect: missing
-# at: TODO
+# at: box_missing_size.yaml:11:7
 name: w
 duration: 0.1
 controller:

@@ -1,5 +1,5 @@
 # expect: (0, pi) rad
-# at: TODO
+# at: camera_fov_out_of_range.yaml:10:33
 name: w
 duration: 0.1
 controller:

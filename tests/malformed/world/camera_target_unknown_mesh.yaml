@@ -1,5 +1,5 @@
 # expect: no mesh named 'tank'
-# at: TODO
+# at: camera_target_unknown_mesh.yaml:14:18
 name: w
 duration: 0.1
 controller:

@@ -1,5 +1,5 @@
 # expect: needs the vehicle's camera
-# at: TODO
+# at: camera_target_without_camera.yaml:10:3
 name: w
 duration: 0.1
 controller:

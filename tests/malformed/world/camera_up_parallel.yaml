@@ -1,5 +1,5 @@
 # expect: not parallel to the optical axis
-# at: TODO
+# at: camera_up_parallel.yaml:12:9
 name: w
 duration: 0.1
 controller:

@@ -1,5 +1,5 @@
 # expect: integer
-# at: TODO
+# at: camera_width_not_integer.yaml:10:34
 name: w
 duration: 0.1
 controller:

@@ -1,5 +1,5 @@
 # expect: non-zero optical axis
-# at: TODO
+# at: camera_zero_axis.yaml:10:33
 name: w
 duration: 0.1
 controller:

@@ -1,5 +1,5 @@
 # expect: duplicate world object name 'wall'
-# at: TODO
+# at: duplicate_names.yaml:12:27
 name: w
 duration: 0.1
 controller:

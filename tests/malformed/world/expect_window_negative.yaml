@@ -1,5 +1,5 @@
 # expect: expected from >= 0
-# at: TODO
+# at: expect_window_negative.yaml:10:26
 name: w
 duration: 0.1
 controller:

@@ -1,5 +1,5 @@
 # expect: expected to <= duration
-# at: TODO
+# at: expect_window_out_of_range.yaml:13:45
 name: w
 duration: 0.1
 controller:

@@ -1,5 +1,5 @@
 # expect: expected from < to
-# at: TODO
+# at: expect_window_reversed.yaml:10:39
 name: w
 duration: 0.1
 controller:

@@ -1,5 +1,5 @@
 # expect: world/meshes/empty.obj'
-# at: TODO
+# at: mesh_empty_file.yaml:11:13
 name: w
 duration: 0.1
 controller:

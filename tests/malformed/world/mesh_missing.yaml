@@ -1,5 +1,5 @@
 # expect: world/meshes/nope.glb'
-# at: TODO
+# at: mesh_missing.yaml:11:14
 name: w
 duration: 0.1
 controller:

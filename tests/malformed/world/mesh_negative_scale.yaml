@@ -1,5 +1,5 @@
 # expect: expected a number in (0, 1e6]
-# at: TODO
+# at: mesh_negative_scale.yaml:11:42
 name: w
 duration: 0.1
 controller:

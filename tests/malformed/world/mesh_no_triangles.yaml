@@ -1,5 +1,5 @@
 # expect: world/meshes/points_only.obj'
-# at: TODO
+# at: mesh_no_triangles.yaml:11:13
 name: w
 duration: 0.1
 controller:

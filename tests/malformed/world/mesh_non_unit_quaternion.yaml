@@ -1,5 +1,5 @@
 # expect: expected a unit quaternion
-# at: TODO
+# at: mesh_non_unit_quaternion.yaml:11:47
 name: w
 duration: 0.1
 controller:

@@ -1,5 +1,5 @@
 # expect: world/meshes/not_a_mesh.glb'
-# at: TODO
+# at: mesh_not_a_mesh.yaml:11:13
 name: w
 duration: 0.1
 controller:

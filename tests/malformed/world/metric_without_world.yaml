@@ -1,5 +1,5 @@
 # expect: needs a non-empty `world`
-# at: TODO
+# at: metric_without_world.yaml:10:3
 name: w
 duration: 0.1
 controller:

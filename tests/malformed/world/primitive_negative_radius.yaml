@@ -1,5 +1,5 @@
 # expect: expected a number in (0, 1e6] m
-# at: TODO
+# at: primitive_negative_radius.yaml:11:32
 name: w
 duration: 0.1
 controller:

@@ -1,5 +1,5 @@
 # expect: expected
-# at: TODO
+# at: primitive_rpy_two_numbers.yaml:13:12
 name: w
 duration: 0.1
 controller:

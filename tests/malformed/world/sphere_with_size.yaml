@@ -1,5 +1,5 @@
 # expect: a sphere has no 'size'
-# at: TODO
+# at: sphere_with_size.yaml:11:39
 name: w
 duration: 0.1
 controller:

@@ -1,5 +1,5 @@
 # expect: bool
-# at: TODO
+# at: stop_on_collision_not_bool.yaml:12:22
 name: w
 duration: 0.1
 controller:

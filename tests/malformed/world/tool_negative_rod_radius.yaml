@@ -1,5 +1,5 @@
 # expect: expected a number in (0, 1] m
-# at: TODO
+# at: tool_negative_rod_radius.yaml:11:17
 name: w
 duration: 0.1
 controller:

@@ -1,5 +1,5 @@
 # expect: expected a number in (0, 1e9]
-# at: TODO
+# at: tool_negative_stiffness.yaml:12:16
 name: w
 duration: 0.1
 controller:

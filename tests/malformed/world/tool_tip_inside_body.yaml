@@ -1,5 +1,5 @@
 # expect: reaches into the body box
-# at: TODO
+# at: tool_tip_inside_body.yaml:10:3
 name: w
 duration: 0.1
 controller:

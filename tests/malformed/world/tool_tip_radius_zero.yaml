@@ -1,5 +1,5 @@
 # expect: expected a number in (0, 1] m
-# at: TODO
+# at: tool_tip_radius_zero.yaml:10:37
 name: w
 duration: 0.1
 controller:

@@ -1,5 +1,5 @@
 # expect: unknown key
-# at: TODO
+# at: unknown_key.yaml:11:3
 name: w
 duration: 0.1
 controller:

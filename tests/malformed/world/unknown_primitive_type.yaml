@@ -1,5 +1,5 @@
 # expect: cone
-# at: TODO
+# at: unknown_primitive_type.yaml:11:14
 name: w
 duration: 0.1
 controller:

@@ -1,5 +1,5 @@
 # expect: expected a number in (0, 10] m
-# at: TODO
+# at: vehicles/negative_body_size.yaml:3:20
 name: w
 duration: 0.1
 controller:
