@@ -1,15 +1,15 @@
-# Conduit collision: a horizontal duct (1 m wide inside, floor at z = 0.5 m, ceiling at 1.5 m)
-# turns up into a vertical shaft 0.8 m long in x and 0.5 m wide in y, narrower than the level vehicle (rotor discs
-# reach |y| = 0.2 + 0.11 = 0.31 m). The vehicle flies level along the duct to under the shaft and
-# climbs into it: a rotor disc strikes the shaft's wall, and the run stops with status
-# `collision` (exit 1) naming the part and the wall. Built from box primitives (the conduit's
-# shape, docs/meshes.md; the mesh itself can replace them).
+# Conduit collision: the conduit mesh (meshes/conduit.glb, docs/meshes.md) is a horizontal duct,
+# 1 m wide and 1 m tall inside (x 0..3 m), turning up at its far end into a vertical shaft only
+# 0.45 m long in x (x 2.55..3 m): the level vehicle, 0.62 m across its rotor discs, cannot pass it.
+# The vehicle flies level along the duct to under the shaft (its centre at x = 2.65 m keeps the
+# discs 4 cm off the end wall) and climbs: the discs behind x = 2.55 m strike the duct's ceiling at
+# z = 1 m, and the run stops with status `collision` (exit 1) naming the part and the mesh.
 name: conduit_collision
 description: Level climb into a shaft too narrow for the vehicle; stops with status collision
 duration: 10.0
 vehicle: vehicles/morpheus.yaml
 initial_state:
-  position: [0.0, 0.0, 1.0]
+  position: [0.5, 0.0, 0.5]
 controller:
   type: geometric
   rate: 1000
@@ -17,21 +17,12 @@ controller:
 trajectory:
   type: poses
   points:
-    - {t: 0.0, position: [0.0,  0.0, 1.0], rpy: [0.0, 0.0, 0.0]}
-    - {t: 4.0, position: [3.25, 0.0, 1.0], rpy: [0.0, 0.0, 0.0]}   # under the shaft
-    - {t: 8.0, position: [3.25, 0.0, 2.8], rpy: [0.0, 0.0, 0.0]}   # up into it, level
+    - {t: 0.0, position: [0.5,  0.0, 0.5], rpy: [0.0, 0.0, 0.0]}
+    - {t: 4.0, position: [2.65, 0.0, 0.5], rpy: [0.0, 0.0, 0.0]}   # under the shaft, level
+    - {t: 8.0, position: [2.65, 0.0, 2.0], rpy: [0.0, 0.0, 0.0]}   # up into it
 world:
-  primitives:
-    - {type: box, name: floor,        position: [2.0,   0.0,  0.45], size: [5.0,  1.2, 0.1]}
-    - {type: box, name: ceiling_near, position: [1.175, 0.0,  1.55], size: [3.35, 1.2, 0.1]}
-    - {type: box, name: ceiling_far,  position: [4.075, 0.0,  1.55], size: [0.85, 1.2, 0.1]}
-    - {type: box, name: wall_left,    position: [2.0,   0.55, 1.0],  size: [5.0,  0.1, 1.0]}
-    - {type: box, name: wall_right,   position: [2.0,  -0.55, 1.0],  size: [5.0,  0.1, 1.0]}
-    # the shaft: 0.8 m inside along x (the vehicle fits), 0.5 m along y (it does not)
-    - {type: box, name: shaft_back,   position: [2.8,   0.0,  2.5],  size: [0.1,  0.7, 2.0]}
-    - {type: box, name: shaft_front,  position: [3.7,   0.0,  2.5],  size: [0.1,  0.7, 2.0]}
-    - {type: box, name: shaft_left,   position: [3.25,  0.3,  2.5],  size: [0.8,  0.1, 2.0]}
-    - {type: box, name: shaft_right,  position: [3.25, -0.3,  2.5],  size: [0.8,  0.1, 2.0]}
+  meshes:
+    - {file: ../meshes/conduit.glb, name: conduit}
   stop_on_collision: true
 output:
   log_rate: 100

@@ -191,7 +191,7 @@ INSTANTIATE_TEST_SUITE_P(World, WorldMalformed, ::testing::ValuesIn(corpus()), c
 
 // ---- collision -----------------------------------------------------------------------------
 
-// Flown level into the conduit's vertical section (0.5 m wide; the level vehicle spans 0.62 m):
+// Flown level into the conduit mesh's vertical section (0.45 m long; the level vehicle spans 0.62 m):
 // stopped with status `collision`, exit 1, the part and the object named on stderr and in the
 // summary, and the outputs complete up to and including the colliding sample.
 TEST(WorldCollision, ConduitShaftStopsTheRunNamingThePart) {
@@ -205,12 +205,16 @@ TEST(WorldCollision, ConduitShaftStopsTheRunNamingThePart) {
   ASSERT_EQ(j["collisions"].size(), 1u) << j["collisions"];
   const nlohmann::json& c = j["collisions"][0];
   const std::string part = c["part"], object = c["object"];
-  EXPECT_TRUE(part.rfind("rotor", 0) == 0) << "a rotor disc reaches past the shaft's 0.25 m half-width first: " << part;
-  EXPECT_TRUE(object.rfind("shaft_", 0) == 0) << object;
+  // Under the shaft (x 2.55..3 m) the body box (x 2.5..2.8 m, its top 5 cm above the centre, the
+  // discs' 3.5 cm) meets the duct's ceiling at z = 1 m first.
+  EXPECT_EQ(part, "body");
+  EXPECT_EQ(object, "conduit");
   EXPECT_TRUE(contains(r.output, "'" + part + "'") && contains(r.output, "'" + object + "'")) << r.output;
   const double t = c["time"];
   EXPECT_GT(t, 4.0);  // while climbing into the shaft
   EXPECT_LT(t, 8.0);
+  const double pz = c["position"][2];
+  EXPECT_NEAR(pz, 0.95, 0.01) << "the body's top (5 cm above its centre) at the ceiling, z = 1 m, at a 100 Hz sample";
   EXPECT_EQ(j["simulated_time"], t);
   // The CSV ends at the colliding sample, its clearance <= 0 and its part that of the summary.
   const Csv csv = readCsv(out / "trajectory.csv");
