@@ -1,6 +1,7 @@
 // Triangle meshes loaded with assimp (docs/world.md "Meshes").
 #include "morpheus/world/mesh.hpp"
 
+#include <Eigen/Geometry>
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
