@@ -10,6 +10,7 @@ add_executable(morpheus_tests
   test_nvector_ops.cpp
   test_actuator_flow.cpp
   test_output.cpp
+  test_contact.cpp
 )
 target_compile_options(morpheus_tests PRIVATE ${MORPHEUS_WARNINGS})
 target_link_libraries(morpheus_tests PRIVATE morpheus GTest::gtest_main yaml-cpp)
@@ -27,6 +28,12 @@ if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
   target_link_libraries(morpheus_noalloc_tests PRIVATE morpheus GTest::gtest_main)
   target_compile_definitions(morpheus_noalloc_tests PRIVATE MORPHEUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(morpheus_noalloc_tests DISCOVERY_TIMEOUT 60)
+  # Contact ticks (tests/test_contact.cpp with its malloc counter compiled in).
+  add_executable(morpheus_contact_noalloc_tests test_contact.cpp)
+  target_compile_options(morpheus_contact_noalloc_tests PRIVATE ${MORPHEUS_WARNINGS})
+  target_link_libraries(morpheus_contact_noalloc_tests PRIVATE morpheus GTest::gtest_main)
+  target_compile_definitions(morpheus_contact_noalloc_tests PRIVATE MORPHEUS_COUNT_ALLOCATIONS)
+  gtest_discover_tests(morpheus_contact_noalloc_tests DISCOVERY_TIMEOUT 60)
 endif()
 
 # The library's folders are layers: no include reaches up (tests/check_layers.py).
