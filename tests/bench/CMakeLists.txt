@@ -12,3 +12,8 @@ target_link_libraries(morpheus_bench PRIVATE morpheus benchmark::benchmark_main)
 add_executable(morpheus_floor floor.cpp)
 target_compile_options(morpheus_floor PRIVATE ${MORPHEUS_WARNINGS})
 target_link_libraries(morpheus_floor PRIVATE morpheus)
+
+# Contact: the right-hand side with contact on and off, contact ticks (tests/bench/bench_contact.cpp).
+add_executable(morpheus_bench_contact bench_contact.cpp)
+target_compile_options(morpheus_bench_contact PRIVATE ${MORPHEUS_WARNINGS})
+target_link_libraries(morpheus_bench_contact PRIVATE morpheus benchmark::benchmark_main)

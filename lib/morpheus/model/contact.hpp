@@ -1,6 +1,6 @@
 // Compliant contact of the tool tip with the world, inside the dynamics (CONTRACT: interface
-// fixed by the session lead; the implementation and its derivation are in contact.cpp and
-// docs/world.md).
+// fixed by the session lead; the implementation is in contact.cpp, the derivation in
+// docs/contact.md).
 //
 // The tool tip is a sphere of radius r whose centre is p_BT in B. The world near the tip is a
 // ContactPatch: a plane (a point on the surface and its outward unit normal, in W) that the
@@ -9,9 +9,13 @@
 //   gap        g = n . (p_T - x0) - r          (m; < 0 in contact)
 //   penetration d = max(0, -g), its rate d' = -n . v_T (v_T the tip centre's velocity in W)
 //   normal     f_n = max(0, k d^e (1 + c d'))  (Hunt-Crossley: continuous at onset, never pulls)
-//   friction   f_t = -mu f_n s(|v_t|) v_t / |v_t|, v_t = v_T - (n . v_T) n, with a regularised
-//              Coulomb law s(v) = v / v_s for v < v_s... (the exact law is in contact.cpp)
-//   the force f_W = f_n n + f_t acts at the contact point p_C = p_T - r n on the vehicle.
+//   friction   f_t = -mu f_n v_t / sqrt(|v_t|^2 + v_s^2)   (smooth regularised Coulomb: |f_t| < mu f_n,
+//              -> mu f_n for |v_t| >> v_s, no kink), v_t = v_C - (n . v_C) n the slip velocity of
+//              the vehicle's material point at the contact, v_C = v_T + w x (-r n) (not the tip
+//              centre's v_T: with a spinning tip only v_C keeps the friction's power f_t . v_C <= 0;
+//              n . v_C = n . v_T, so d' is the same)
+//   the force f_W = f_n n + f_t acts at the contact point p_C = p_T - r n on the vehicle:
+//   f_B = R_WB^T f_W, tau_B = p_BC x f_B with p_BC = p_BT - r R_WB^T n.
 // Nothing here allocates, reads YAML or formats strings.
 #pragma once
 
@@ -41,7 +45,7 @@ struct ContactPatch {
   Eigen::Vector3d point_W = Eigen::Vector3d::Zero();   // m, a point of the surface
   Eigen::Vector3d normal_W = Eigen::Vector3d::UnitZ(); // outward unit normal
   Eigen::Vector3d centre_W = Eigen::Vector3d::Zero();  // m, centre of the validity ball
-  double radius = 0.0;            // m, radius of the validity ball (inf: valid everywhere)
+  double radius = 0.0;            // m, radius of the validity ball (> 0; inf: valid everywhere)
   int feature = -1;               // the world's id of the nearest feature (diagnostics)
 };
 
@@ -67,6 +71,8 @@ void contactSample(const ContactParams& params, const ContactPatch& patch, const
 //   [0] the gap g (onset: downward, release: upward),
 //   [1] 1 + c d' while g < 0 (the Hunt-Crossley force reaching zero before release; else 1),
 //   [2] radius - |p_T - centre_W| (the tip leaving the patch's validity ball: downward).
+// A function without a zero (no patch, no tool, an infinite ball) is the constant 1, never an
+// infinity (root finders interpolate between values).
 constexpr int kNumContactEvents = 3;
 void contactEvents(const ContactParams& params, const ContactPatch& patch, const Eigen::Vector3d& p_W,
                    const Eigen::Vector3d& v_W, const Eigen::Matrix3d& R_WB, const Eigen::Vector3d& w_B,
