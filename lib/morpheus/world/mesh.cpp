@@ -6,8 +6,6 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
-#include <Eigen/Geometry>
-
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
