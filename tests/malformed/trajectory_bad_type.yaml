@@ -1,4 +1,4 @@
-# expect: expected one of setpoints, poses, constant_rate, got 'spline'
+# expect: expected one of setpoints, poses, constant_rate, segments, got 'spline'
 # at: trajectory_bad_type.yaml:9:9
 name: m
 duration: 1.0

@@ -27,7 +27,7 @@ WrenchCommand geometricControl(const Model& m, const ControllerGains& k, const S
   const Eigen::Vector3d w = x.segment<3>(idx::kW);
   WrenchCommand u;
   const Eigen::Vector3d F_W =
-      -k.kp.cwiseProduct(e.e_p) - k.kv.cwiseProduct(e.e_v) - m.mass * m.g_W + m.mass * d.a_W;
+      -k.kp.cwiseProduct(e.e_p) - k.kv.cwiseProduct(e.e_v) - m.mass * m.g_W + m.mass * d.a_W + d.f_ff_W;
   u.f_B = R.transpose() * F_W;
   const Eigen::Matrix3d RtRd = R.transpose() * d.R_WD;
   const Eigen::Vector3d wd_B = RtRd * d.w_D;

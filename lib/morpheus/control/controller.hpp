@@ -7,10 +7,13 @@
 //          e_R = 1/2 (R_d^T R - R^T R_d)^vee,  e_w = w - R^T R_d w_d  (B)
 //          Psi = 1/2 tr(I - R_d^T R),  theta = angle of R_d^T R (rad)
 // Laws (derived in docs/control.md; the paper's printed signs are wrong, see paper-errata):
-//   f_d   = R^T (-K_p e_p - K_v e_v - m g + m a_d)                       (B)
+//   f_d   = R^T (-K_p e_p - K_v e_v - m g + m a_d + f_ff)                (B)
 //   tau_d = -K_R e_R - K_w e_w + w x (J w) - J (w x R^T R_d w_d - R^T R_d w_d')   (B)
-// With f = f_d and tau = tau_d applied exactly:  m e_v' = -K_p e_p - K_v e_v  and
-//   J e_w' = -K_R e_R - K_w e_w.
+// With f = f_d and tau = tau_d applied exactly:  m e_v' = -K_p e_p - K_v e_v + f_ff  and
+//   J e_w' = -K_R e_R - K_w e_w. f_ff (W) is the pressing feed-forward: the force the vehicle is to
+//   exert on the world through its tool during a contact phase (zero otherwise, and then the law is
+//   the unchanged geometric law); a contact force f_c on the vehicle adds f_c to the right-hand
+//   side, so in steady contact f_c = -f_ff + K_p e_p (docs/control.md, "Pressing").
 #pragma once
 
 #include <Eigen/Core>
@@ -33,6 +36,8 @@ struct DesiredState {
   Eigen::Matrix3d R_WD = Eigen::Matrix3d::Identity();
   Eigen::Vector3d w_D = Eigen::Vector3d::Zero();   // rad/s, in D
   Eigen::Vector3d dw_D = Eigen::Vector3d::Zero();  // rad/s^2, in D
+  Eigen::Vector3d j_W = Eigen::Vector3d::Zero();   // m/s^3, jerk (not used by the law; tests, logs)
+  Eigen::Vector3d f_ff_W = Eigen::Vector3d::Zero();  // N, pressing feed-forward force, in W
 };
 
 struct TrackingErrors {
