@@ -10,6 +10,7 @@ add_executable(morpheus_tests
   test_nvector_ops.cpp
   test_actuator_flow.cpp
   test_output.cpp
+  test_trajectory.cpp
 )
 target_compile_options(morpheus_tests PRIVATE ${MORPHEUS_WARNINGS})
 target_link_libraries(morpheus_tests PRIVATE morpheus GTest::gtest_main yaml-cpp)
