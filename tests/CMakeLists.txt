@@ -14,6 +14,7 @@ add_executable(morpheus_tests
   test_world_cli.cpp
   test_world.cpp
   test_contact.cpp
+  test_trajectory.cpp
 )
 target_compile_options(morpheus_tests PRIVATE ${MORPHEUS_WARNINGS})
 target_link_libraries(morpheus_tests PRIVATE morpheus GTest::gtest_main yaml-cpp)
