@@ -3,9 +3,9 @@
 # (e.g. under option MORPHEUS_BUILD_BENCHMARKS). Run: ./build/tests/bench/morpheus_bench
 find_package(benchmark REQUIRED)
 
-add_executable(morpheus_bench bench_main.cpp)
+add_executable(morpheus_bench bench_main.cpp bench_world.cpp)
 target_compile_options(morpheus_bench PRIVATE ${MORPHEUS_WARNINGS})
-target_link_libraries(morpheus_bench PRIVATE morpheus benchmark::benchmark_main)
+target_link_libraries(morpheus_bench PRIVATE morpheus fcl benchmark::benchmark_main)
 
 # Side-by-side real-time factors: a bare closed-loop RK4 loop (the floor) against the simulator's
 # run loop with rk4 and with the default integrator. Run: ./build/tests/bench/morpheus_floor SCENARIO...

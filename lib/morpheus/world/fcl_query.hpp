@@ -9,6 +9,7 @@
 
 #include <fcl/fcl.h>
 #include <fcl/narrowphase/detail/traversal/collision_node.h>
+#include <fcl/narrowphase/detail/traversal/traversal_recurse.h>
 
 namespace morpheus::fclq {
 
@@ -53,7 +54,9 @@ void meshShapeDistance(const fcl::BVHModel<fcl::OBBRSSd>& mesh, const fcl::Trans
   node.model2_bv = placeBv(bv_P, X_WP);
   node.vertices = mesh.vertices;
   node.tri_indices = mesh.tri_indices;
-  fcl::detail::distance(&node, nullptr, 2);
+  // The traversal without FCL's preprocess (an exact query of triangle 0 to seed the result: a
+  // GJK call wasted when `result` is already seeded).
+  fcl::detail::distanceRecurse(&node, 0, 0, nullptr);
   // FCL 0.7's sphere-triangle routine returns the points in the mesh's and the sphere's own
   // frames (the GJK routines return them in W): bring them to W.
   if constexpr (std::is_same_v<Shape, fcl::Sphered>) {

@@ -3,6 +3,7 @@
 #include "morpheus/world/world.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "morpheus/world/world_impl.hpp"
@@ -130,12 +131,17 @@ void World::Impl::buildParts(const VehicleParams& v) {
     } else {
       part.kind = 2, part.shape = &tip, part.active = c.enabled;
     }
-    if (part.kind == 0)
+    if (part.kind == 0) {
       fcl::computeBV(body, I, part.bv_P);
-    else if (part.kind == 1)
-      fcl::computeBV(*static_cast<const fcl::Cylinderd*>(part.shape), I, part.bv_P);
-    else
+      part.bounding_radius = body.side.norm() / 2;
+    } else if (part.kind == 1) {
+      const auto& cyl = *static_cast<const fcl::Cylinderd*>(part.shape);
+      fcl::computeBV(cyl, I, part.bv_P);
+      part.bounding_radius = std::hypot(cyl.radius, cyl.lz / 2);
+    } else {
       fcl::computeBV(tip, I, part.bv_P);
+      part.bounding_radius = tip.radius;
+    }
   }
   fcl::computeBV(point, I, point_bv);
 }

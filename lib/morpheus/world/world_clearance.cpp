@@ -117,20 +117,57 @@ double World::Impl::exactDistance(int part_id, int object_id, double best, fcl::
   return r.min_distance;
 }
 
+// The tip as a point query: its centre's distance minus the radius (signed while the centre is
+// outside; FCL's sphere-mesh points are wrong when they intersect).
+void World::Impl::tipClearance(const PointHit& hit, ClearanceResult& out) const {
+  const double r_tip = vehicle.tool.contact.tip_radius;
+  if (hit.object < 0 || hit.distance - r_tip >= out.distance) return;
+  const Eigen::Vector3d c = parts[kPartToolTip].X_WP.translation();
+  out.distance = hit.distance - r_tip;
+  out.part = kPartToolTip;
+  out.object = hit.object;
+  out.p_world_W = hit.q_W;
+  const Eigen::Vector3d dir = c - hit.q_W;
+  out.p_part_W = dir.norm() > 0.0 ? Eigen::Vector3d(c - r_tip * dir.normalized()) : c;
+}
+
+// Every (part, object) pair with a lower bound of its distance, nearest first: the larger of the
+// bounding boxes' distance and d_ref - |c_P - p_ref| - rho_P (a point p_ref at distance d_ref
+// from the world, the part inside the ball of radius rho_P about c_P: triangle inequality).
+std::size_t World::Impl::sortPairs(const Eigen::Vector3d& p_ref, double d_ref) {
+  std::size_t n = 0;
+  for (int k = 0; k < kPartToolTip; ++k) {
+    const Part& part = parts[k];
+    if (!part.active) continue;
+    const double ball = d_ref - (part.X_WP.translation() - p_ref).norm() - part.bounding_radius;
+    for (int o = 0; o < static_cast<int>(objects.size()); ++o)
+      pairs[n++] = {std::max(boxDistance(part.box_W, objects[o].box_W), ball), k, o};
+  }
+  std::sort(pairs.begin(), pairs.begin() + static_cast<long>(n),
+            [](const Impl::Pair& a, const Impl::Pair& b) { return a.lower < b.lower; });
+  return n;
+}
+
 void World::clearance(const StateVector& x, bool exclude_tip, ClearanceResult& out) {
   Impl& w = *impl_;
   w.poseParts(x);
   out = ClearanceResult{};
-  // Every (part, object) pair with a lower bound of its distance (bounding boxes), nearest first:
-  // the exact queries stop at the first bound above the best distance found.
-  std::size_t n = 0;
-  for (int k = 0; k < kPartToolTip; ++k) {
-    if (!w.parts[k].active) continue;
-    for (int o = 0; o < static_cast<int>(w.objects.size()); ++o)
-      w.pairs[n++] = {boxDistance(w.parts[k].box_W, w.objects[o].box_W), k, o};
-  }
-  std::sort(w.pairs.begin(), w.pairs.begin() + static_cast<long>(n),
-            [](const Impl::Pair& a, const Impl::Pair& b) { return a.lower < b.lower; });
+  if (w.objects.empty()) return;
+  // A reference point query (the tip centre, else the body's): it bounds every part's distance
+  // from below, orders the parts, and, for the tip, is its clearance.
+  const bool tip = w.parts[kPartToolTip].active;
+  const Eigen::Vector3d p_ref = w.parts[tip ? kPartToolTip : kPartBody].X_WP.translation();
+  PointHit hit;
+  w.pointQuery(p_ref, hit);
+  const std::size_t n = w.sortPairs(p_ref, hit.distance);
+  // An upper bound to seed the search: the part holding p_ref (the rod ends at the tip centre)
+  // is no farther than hit.distance; a counted tip needs only the parts nearer than itself, and
+  // parts touching (distance 0, found while the seed is positive).
+  const double r_tip = w.vehicle.tool.contact.tip_radius;
+  const double seed = tip && !exclude_tip ? std::max(hit.distance - r_tip, 1e-12) : hit.distance + 1e-12;
+  out.distance = seed;
+  // Exact queries, each seeded with the best distance so far (FCL prunes what cannot beat it),
+  // until the next lower bound is above the best.
   fcl::DistanceResultd r;
   for (std::size_t i = 0; i < n && w.pairs[i].lower <= out.distance; ++i) {
     const double d = w.exactDistance(w.pairs[i].part, w.pairs[i].object, out.distance, r);
@@ -142,26 +179,19 @@ void World::clearance(const StateVector& x, bool exclude_tip, ClearanceResult& o
       out.p_part_W = r.nearest_points[1];
     }
   }
+  if (out.part < 0) {  // nothing below the seed: the tip decides, or (rounding) the reference part
+    out.distance = tip && !exclude_tip ? INFINITY : hit.distance;
+    out.part = tip && !exclude_tip ? -1 : (tip ? kPartToolRod : kPartBody);
+    out.object = out.part < 0 ? -1 : hit.object;
+    out.p_world_W = hit.q_W;
+    out.p_part_W = p_ref;
+  }
   if (out.distance <= 0.0) {
     out.collision = true;
     out.collision_part = out.part;
     out.collision_object = out.object;
   }
-  if (exclude_tip || !w.parts[kPartToolTip].active) return;
-  // The tip: its centre as a point (FCL's sphere-mesh points are wrong when they intersect).
-  const double r_tip = w.vehicle.tool.contact.tip_radius;
-  PointHit hit;
-  hit.distance = out.distance + r_tip;
-  const Eigen::Vector3d c = w.parts[kPartToolTip].X_WP.translation();
-  w.pointQuery(c, hit);
-  if (hit.object >= 0 && hit.distance - r_tip < out.distance) {
-    out.distance = hit.distance - r_tip;
-    out.part = kPartToolTip;
-    out.object = hit.object;
-    out.p_world_W = hit.q_W;
-    const Eigen::Vector3d dir = c - hit.q_W;
-    out.p_part_W = dir.norm() > 0.0 ? Eigen::Vector3d(c - r_tip * dir.normalized()) : c;
-  }
+  if (tip && !exclude_tip) w.tipClearance(hit, out);
 }
 
 }  // namespace morpheus

@@ -34,6 +34,7 @@ struct Part {
   fcl::OBBRSSd bv_P;
   fcl::Transform3d X_WP = fcl::Transform3d::Identity();
   Eigen::AlignedBox3d box_W;
+  double bounding_radius = 0.0;  // m, of the ball about the part's origin that holds it
   bool active = true;
 };
 
@@ -72,6 +73,8 @@ struct World::Impl {
   void buildParts(const VehicleParams& v);
   void poseParts(const StateVector& x);
   double exactDistance(int part, int object, double best, fcl::DistanceResultd& r) const;
+  std::size_t sortPairs(const Eigen::Vector3d& p_ref, double d_ref);
+  void tipClearance(const PointHit& hit, ClearanceResult& out) const;
   void pointQuery(const Eigen::Vector3d& p_W, PointHit& hit) const;
   void pointToObject(const Eigen::Vector3d& p_W, int object, PointHit& hit) const;
   double featureRadius(const PointHit& hit, const Eigen::Vector3d& p_W, Eigen::Vector3d& n_W) const;
