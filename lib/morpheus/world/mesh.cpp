@@ -44,7 +44,7 @@ void collect(const aiScene& scene, const aiNode& node, const Eigen::Matrix4d& X_
     const int base = static_cast<int>(out.vertices.size());
     for (unsigned v = 0; v < mesh.mNumVertices; ++v) {
       const aiVector3D& p = mesh.mVertices[v];
-      out.vertices.push_back((X * Eigen::Vector4d(p.x, p.y, p.z, 1.0)).head<3>());
+      out.vertices.emplace_back((X * Eigen::Vector4d(p.x, p.y, p.z, 1.0)).head<3>());
     }
     for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
       const aiFace& face = mesh.mFaces[f];

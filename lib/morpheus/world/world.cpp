@@ -52,7 +52,7 @@ void World::Impl::addMesh(const MeshPlacement& m) {
   o.X_OW = o.X_WO.inverse();
   std::vector<fcl::Vector3d> vertices;
   vertices.reserve(m.mesh->vertices.size());
-  for (const Eigen::Vector3d& v : m.mesh->vertices) vertices.push_back(m.scale.cwiseProduct(v));
+  for (const Eigen::Vector3d& v : m.mesh->vertices) vertices.emplace_back(m.scale.cwiseProduct(v));
   std::vector<fcl::Triangle> triangles;
   triangles.reserve(m.mesh->triangles.size());
   for (const Eigen::Vector3i& t : m.mesh->triangles) triangles.emplace_back(t[0], t[1], t[2]);
