@@ -214,16 +214,19 @@ TEST(ContactLaw, HuntCrossleyCoulombAtTheContactPoint) {
 }
 
 // (a) Constant-velocity approach, gravity off, rotors off: the first event is the gap's zero,
-// falling, at the analytic time (z_T0 - r) / |v|, to 1e-9 s, for every method.
+// falling, at the analytic time (z_T0 - r) / |v|, to 1e-9 s, for every method; and the same
+// under gravity, at the root of h0 - v t - g t^2 / 2.
 TEST(ContactEvents, OnsetTimeByRootFinding) {
+  for (const double g : {0.0, kG}) {
   for (const Method& meth : kMethods) {
-    SCOPED_TRACE(meth.name);
-    const Model model(toolVehicle(), false, Vector3d::Zero());
+    SCOPED_TRACE(std::string(meth.name) + " g=" + std::to_string(g));
+    const Model model(toolVehicle(), false, Vector3d(0, 0, -g));
     const PlaneSurface plane(Vector3d::Zero(), Vector3d::UnitZ());
     Integrator integ(model, configOf(meth));
     integ.setContactSurface(&plane);
     const double z0 = 0.5003456789, speed = 1.3;  // the tip's lowest point at z0 - 0.2 - 0.01
-    const double t_onset = (z0 - 0.2 - model.params.tool.contact.tip_radius) / speed;
+    const double h0 = z0 - 0.2 - model.params.tool.contact.tip_radius;
+    const double t_onset = g == 0.0 ? h0 / speed : (-speed + std::sqrt(speed * speed + 2.0 * g * h0)) / g;
     StateVector x = bodyState(Vector3d(0.1, 0.2, z0), Vector3d(0.0, 0.0, -speed));
     simulate(integ, x, 500);
     const ContactEventLog& log = integ.contactEventLog();
@@ -236,6 +239,33 @@ TEST(ContactEvents, OnsetTimeByRootFinding) {
     for (int i = 1; i < log.size(); ++i) released = released || (log.at(i).function == 0 && log.at(i).direction == 1);
     EXPECT_TRUE(released);
     EXPECT_GE(integ.stats().contact_events, 2);
+  }
+  }
+}
+
+// Event [1]: pulled off the plane faster than 1/c (here by an upward acceleration of 1000 m/s^2),
+// the Hunt-Crossley force reaches zero (1 + c d' falling through 0) before the gap opens, and
+// stays zero (never pulling) until the release.
+TEST(ContactEvents, ForceReachesZeroBeforeReleaseWhenPulledOff) {
+  for (const Method& meth : kMethods) {
+    SCOPED_TRACE(meth.name);
+    const Model model(toolVehicle(0.5), false, Vector3d(0, 0, 1000.0));
+    const ContactParams& c = model.params.tool.contact;
+    const PlaneSurface plane(Vector3d::Zero(), Vector3d::UnitZ());
+    Integrator integ(model, configOf(meth));
+    integ.setContactSurface(&plane);
+    StateVector x = bodyState(Vector3d(0.0, 0.0, 0.2 + c.tip_radius - 0.01), Vector3d::Zero());  // 1 cm in
+    double min_force = INFINITY;
+    simulate(integ, x, 10, [&](long, const StateVector& xk) { min_force = std::min(min_force, sampleOf(model, integ, xk).normal_force); });
+    const ContactEventLog& log = integ.contactEventLog();
+    ASSERT_GE(log.size(), 2);
+    EXPECT_EQ(log.at(0).function, 1);
+    EXPECT_EQ(log.at(0).direction, -1);
+    EXPECT_EQ(log.at(1).function, 0);
+    EXPECT_EQ(log.at(1).direction, 1);
+    EXPECT_LT(log.at(0).t, log.at(1).t);
+    EXPECT_GE(min_force, 0.0);
+    EXPECT_GT(x[idx::kV + 2], 1.0 / c.damping);
   }
 }
 

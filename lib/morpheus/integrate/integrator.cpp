@@ -410,9 +410,10 @@ bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, State
   return advanceCvode(t0, t1, cmd, x);
 }
 
-// One RK4 step of length h from x0 into x (x may be x0), then the servo projection.
-void Integrator::rk4Step(const ActuatorCommand& cmd, double h, const StateVector& x0, StateVector& x) const {
-  const ContactPatch* patch = contactPatch();
+// One RK4 step of length h from x0 into x (x may be x0), then the servo projection; `patch` as
+// for rhs().
+void Integrator::rk4Step(const ActuatorCommand& cmd, double h, const ContactPatch* patch, const StateVector& x0,
+                         StateVector& x) const {
   StateVector k1, k2, k3, k4, tmp;
   // The gimbal angles' sines and cosines once per step; the stages, a fraction of a step away,
   // get theirs by angle addition (gimbalTrigFrom: the same values to rounding).
@@ -428,7 +429,11 @@ void Integrator::rk4Step(const ActuatorCommand& cmd, double h, const StateVector
   tmp = x0 + h * k3;
   gimbalTrigFrom(tmp.data(), x0.data(), g0, g);
   rhs(model_, cmd, tmp.data(), k4.data(), nullptr, &g, patch);
-  x = x0 + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  if (&x == &x0) {
+    x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  } else {
+    x = x0 + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  }
   // Second-order servo constraints: the step may cross a stop or the rate limit (its stages
   // straddle the kink); project onto the constraint set, the impact at the step's end.
   projectServoStates(model_, x.data());
@@ -445,7 +450,7 @@ bool Integrator::advanceRk4(double t0, double t1, const ActuatorCommand& cmd, St
     contactEventsAt(model_, patch_, x.data(), g);
     for (int s = 0; s < n; ++s) rk4SubstepWithEvents(cmd, t0 + s * h, h, x, g);
   } else {
-    for (int s = 0; s < n; ++s) rk4Step(cmd, h, x, x);
+    for (int s = 0; s < n; ++s) rk4Step(cmd, h, nullptr, x, x);
   }
   stats_.steps += n;
   stats_.rhs_evals += 4L * n + 4L * (rk4_event_evals_ - evals_before);
@@ -472,7 +477,7 @@ void Integrator::rk4SubstepWithEvents(const ActuatorCommand& cmd, double t, doub
   double left = h;
   for (int ev = 0;; ++ev) {
     const StateVector x0 = x;
-    rk4Step(cmd, left, x0, x);
+    rk4Step(cmd, left, &patch_, x0, x);
     double g_end[kNumContactEvents];
     contactEventsAt(model_, patch_, x.data(), g_end);
     // The earliest zero over the functions that crossed.
@@ -486,7 +491,7 @@ void Integrator::rk4SubstepWithEvents(const ActuatorCommand& cmd, double t, doub
       for (int it = 0; it < 100 && hi - lo > 2.0 * DBL_EPSILON * std::max(std::abs(t) + hi, 1e-3); ++it) {
         double tm = hi - g_hi * (hi - lo) / (g_hi - g_lo);
         if (!(tm > lo && tm < hi)) tm = 0.5 * (lo + hi);
-        rk4Step(cmd, tm, x0, xm);
+        rk4Step(cmd, tm, &patch_, x0, xm);
         ++rk4_event_evals_;
         double gm[kNumContactEvents];
         contactEventsAt(model_, patch_, xm.data(), gm);
@@ -517,7 +522,7 @@ void Integrator::rk4SubstepWithEvents(const ActuatorCommand& cmd, double t, doub
       return;
     }
     if (tau_best < left) {
-      rk4Step(cmd, tau_best, x0, x);
+      rk4Step(cmd, tau_best, &patch_, x0, x);
       ++rk4_event_evals_;
     }
     contact_log_.add(t + (h - left) + tau_best, which, dir);

@@ -153,7 +153,8 @@ class Integrator {
   void refreshPatchAt(const double* x);
   // A root of the contact events at t (rootsfound from the solver): log, refresh at [2].
   void onContactRoots(double t, const int* rootsfound, const double* y);
-  void rk4Step(const ActuatorCommand& cmd, double h, const StateVector& x0, StateVector& x) const;
+  void rk4Step(const ActuatorCommand& cmd, double h, const ContactPatch* patch, const StateVector& x0,
+               StateVector& x) const;
   void rk4SubstepWithEvents(const ActuatorCommand& cmd, double t, double h, StateVector& x, double* g_start);
   const ContactSurface* surface_ = nullptr;
   ContactPatch patch_;

@@ -213,32 +213,49 @@ BodyWrench bodyWrench(const Model& m, const double* x, const double* xdot, const
   return wr;
 }
 
-void rhs(const Model& m, const ActuatorCommand& cmd, const double* x, double* xdot, BodyWrench* wrench_out,
-         const GimbalTrig* trig, const ContactPatch* patch) {
+namespace {
+
+// The right-hand side without contact (kContact false: the contact-free code, instruction for
+// instruction) and with it (the contact force and moment added to the body wrench).
+template <bool kContact>
+inline void rhsImpl(const Model& m, const ActuatorCommand& cmd, const double* x, double* xdot, BodyWrench* wrench_out,
+                    const GimbalTrig* trig, const ContactPatch* patch) {
   actuatorDerivatives(m, cmd, x, xdot);
   BodyWrench wr = bodyWrench(m, x, xdot, trig);
-
-  const Eigen::Map<const Eigen::Vector3d> v_W(x + idx::kV);
-  const Eigen::Quaterniond q_WB(x[idx::kQ], x[idx::kQ + 1], x[idx::kQ + 2], x[idx::kQ + 3]);
-  const Eigen::Vector3d w_B = Eigen::Map<const Eigen::Vector3d>(x + idx::kW);
-  // Without contact the sum of the three torques, as before the contact existed (bitwise).
-  Eigen::Vector3d tau_B = wr.tau_lever_B + wr.tau_drag_B + wr.tau_rotor_B;
-  if (contactActive(m, patch)) {
+  if constexpr (kContact) {
     ContactSample c;
     contactSampleAt(m, patch, x, c);
     wr.f_contact_B = c.f_B;
     wr.tau_contact_B = c.tau_B;
     wr.f_B += c.f_B;
-    tau_B += c.tau_B;
   }
+
+  const Eigen::Map<const Eigen::Vector3d> v_W(x + idx::kV);
+  const Eigen::Quaterniond q_WB(x[idx::kQ], x[idx::kQ + 1], x[idx::kQ + 2], x[idx::kQ + 3]);
+  const Eigen::Vector3d w_B = Eigen::Map<const Eigen::Vector3d>(x + idx::kW);
 
   Eigen::Map<Eigen::Vector3d>(xdot + idx::kP) = v_W;
   // The quaternion may drift slightly off unit length between ticks; rotate with the normalised one.
   Eigen::Map<Eigen::Vector3d>(xdot + idx::kV) = m.g_W + q_WB.normalized() * wr.f_B / m.mass;
   quaternionRate(x + idx::kQ, w_B, xdot + idx::kQ);
   const Eigen::Vector3d Jw = m.J_B * w_B;
+  // Without contact the three torques' sum, as before contact existed (bitwise; tau_B() would
+  // add tau_contact_B = 0 and turn a -0 into +0).
+  Eigen::Vector3d tau_B = wr.tau_lever_B + wr.tau_drag_B + wr.tau_rotor_B;
+  if constexpr (kContact) tau_B += wr.tau_contact_B;
   Eigen::Map<Eigen::Vector3d>(xdot + idx::kW) = m.J_B_inv * (tau_B - w_B.cross(Jw));
   if (wrench_out) *wrench_out = wr;
+}
+
+}  // namespace
+
+void rhs(const Model& m, const ActuatorCommand& cmd, const double* x, double* xdot, BodyWrench* wrench_out,
+         const GimbalTrig* trig, const ContactPatch* patch) {
+  if (contactActive(m, patch)) {
+    rhsImpl<true>(m, cmd, x, xdot, wrench_out, trig, patch);
+  } else {
+    rhsImpl<false>(m, cmd, x, xdot, wrench_out, trig, patch);
+  }
 }
 
 Eigen::Vector3d tipPositionW(const Model& m, const double* x) {
