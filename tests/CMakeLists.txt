@@ -11,6 +11,7 @@ add_executable(morpheus_tests
   test_actuator_flow.cpp
   test_output.cpp
   test_trajectory.cpp
+  test_trajectory_cli.cpp
 )
 target_compile_options(morpheus_tests PRIVATE ${MORPHEUS_WARNINGS})
 target_link_libraries(morpheus_tests PRIVATE morpheus GTest::gtest_main yaml-cpp)
@@ -28,6 +29,10 @@ if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
   target_link_libraries(morpheus_noalloc_tests PRIVATE morpheus GTest::gtest_main)
   target_compile_definitions(morpheus_noalloc_tests PRIVATE MORPHEUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(morpheus_noalloc_tests DISCOVERY_TIMEOUT 60)
+  add_executable(morpheus_traj_noalloc_tests test_trajectory_noalloc.cpp)
+  target_compile_options(morpheus_traj_noalloc_tests PRIVATE ${MORPHEUS_WARNINGS})
+  target_link_libraries(morpheus_traj_noalloc_tests PRIVATE morpheus GTest::gtest_main)
+  gtest_discover_tests(morpheus_traj_noalloc_tests DISCOVERY_TIMEOUT 60)
 endif()
 
 # The library's folders are layers: no include reaches up (tests/check_layers.py).

@@ -111,7 +111,8 @@ void readWaypoints(MapReader& r, const SegmentStart& start, Segment& seg) {
 void readHelix(MapReader& r, const SegmentStart& start, Segment& seg) {
   const YamlSource& src = r.source();
   Helix& h = seg.position.helix;
-  h.centre_W = readVec3(r.require("centre"), r.childPath("centre"), src);
+  const YAML::Node cn = r.require("centre");
+  h.centre_W = readVec3(cn, r.childPath("centre"), src);
   if (YAML::Node a = r.get("axis")) h.axis_W = readDirection(a, r.childPath("axis"), src);
   h.radius = readInRange(r.require("radius"), r.childPath("radius"), src, segKey("radius"));
   r.ranged("pitch", h.pitch, segKey("pitch"));
@@ -124,7 +125,7 @@ void readHelix(MapReader& r, const SegmentStart& start, Segment& seg) {
   seg.position.p0_W = h.pointAt(h.start_angle);
   if ((seg.position.p0_W - start.p_W).norm() > 1e-6) {
     auto text = [](const Eigen::Vector3d& v) { return schema::vectorText(v.data(), 3); };
-    failAt(r.node(), r.path(), src,
+    failAt(cn, r.childPath("centre"), src,
            "the helix starts at " + text(seg.position.p0_W) + " m (centre + radius (cos a e1 + sin a e2), a = "
            "start_angle), but the previous segment ends at " + text(start.p_W) +
                " m; segments start where the previous one ended: add a waypoints segment to the helix's start");
@@ -416,8 +417,15 @@ void readSegments(MapReader& r, Scenario& s) {
     nodes.push_back(segs[i]);
     Segment seg;
     const int flags = readSegment(segs[i], indexed(spath, i), src, s, start, seg);
-    if (prev_flags & kToNext) resolveToNext(tr.segments.back(), seg, flags & kFollows, segs[i - 1], indexed(spath, i - 1), src);
-    if (i > 0) checkJoin(tr.segments.back(), seg, segs[i], indexed(spath, i), src);
+    if (prev_flags & kToNext) {
+      resolveToNext(tr.segments.back(), seg, flags & kFollows, segs[i - 1]["attitude"],
+                    indexed(spath, i - 1) + ".attitude", src);
+    }
+    if (i > 0) {
+      const bool has = static_cast<bool>(segs[i]["attitude"]);
+      checkJoin(tr.segments.back(), seg, has ? segs[i]["attitude"] : segs[i],
+                indexed(spath, i) + (has ? ".attitude" : ""), src);
+    }
     tr.segments.push_back(seg);
     prev_flags = flags;
     const Segment& last = tr.segments.back();
@@ -425,7 +433,7 @@ void readSegments(MapReader& r, Scenario& s) {
     start = {last.t0 + last.duration, pe.p, sampleAttitude(last, last.duration, pe).R};
   }
   if (prev_flags & kToNext) {
-    failAt(segs[segs.size() - 1], indexed(spath, segs.size() - 1), src,
+    failAt(segs[segs.size() - 1]["attitude"], indexed(spath, segs.size() - 1) + ".attitude", src,
            "an interpolate without 'rpy' or 'quaternion' ends at the next segment's start attitude, but this is the "
            "last segment");
   }
