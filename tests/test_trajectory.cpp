@@ -116,7 +116,7 @@ TEST(TrajectorySegments, EachTypeAloneMatchesFiniteDifferences) {
   const std::pair<const Trajectory*, std::size_t> cases[] = {
       {&cork.trajectory, 0},  // waypoints + interpolate
       {&cork.trajectory, 1},  // helix + look_at + yaw
-      {&tower.trajectory, 2},  // waypoints + surface_normal (vertical cylinder)
+      {&tower.trajectory, 3},  // waypoints + surface_normal (vertical cylinder)
       {&poles.trajectory, 0},  // sphere over the pole + yaw
       {&poles.trajectory, 2},  // horizontal cylinder
       {&poles.trajectory, 4},  // look_at straight above

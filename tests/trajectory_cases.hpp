@@ -50,21 +50,26 @@ inline const char* const kCorkscrew = R"(  type: segments
       attitude: {type: look_at, target: [0, 0, 1.5], axis: [1, 0, 0], yaw: 0.3}
 )";
 
-// The water tower: approach, touch, ascend, yaw about the tool at the top, descend, withdraw;
-// the tool (x_B) along the inward normal of a vertical cylinder r = 1.5 m, pressing 5 N.
+// The water tower: approach to a 4 cm standoff, touch (the tool tip sphere, r = 0.01 m at
+// p_BT = [0.45, 0, 0], on the surface: the centre of mass 1.5 + 0.01 + 0.45 = 1.96 m from the axis),
+// press in, ascend, yaw about the tool axis at the top, descend, release, withdraw; the tool (x_B)
+// along the inward normal of a vertical cylinder r = 1.5 m, pressing 5 N.
 inline const char* const kTower = R"(  type: segments
   start: {position: [-4.0, 0.0, 1.0]}
   press_ramp: 0.5
   segments:
     - type: waypoints
-      points: [{t: 4.0, position: [-1.96, 0.0, 1.0]}]
+      points: [{t: 4.0, position: [-2.0, 0.0, 1.0]}]
     - type: waypoints
-      points: [{t: 2.0, position: [-1.95, 0.0, 1.0]}]
-      attitude: {type: surface_normal, surface: {type: cylinder, centre: [0, 0, 0], axis: [0, 0, 1], radius: 1.5}}
+      points: [{t: 2.0, position: [-1.96, 0.0, 1.0]}]
+      attitude: &normal {type: surface_normal, surface: {type: cylinder, centre: [0, 0, 0], axis: [0, 0, 1], radius: 1.5}}
+    - type: pause
+      duration: 1.0
+      attitude: *normal
       press: 5.0
     - type: waypoints
-      points: [{t: 3.0, position: [-1.9, -0.5, 2.5]}, {t: 6.0, position: [-1.95, 0.0, 4.0]}]
-      attitude: {type: surface_normal, surface: {type: cylinder, centre: [0, 0, 0], axis: [0, 0, 1], radius: 1.5}}
+      points: [{t: 3.0, position: [-1.8, -0.76, 2.5]}, {t: 6.0, position: [-1.96, 0.0, 4.0]}]
+      attitude: *normal
       press: 5.0
     - type: pause
       duration: 4.0
@@ -74,11 +79,16 @@ inline const char* const kTower = R"(  type: segments
         yaw: {from: 0.0, to: 0.5}
       press: 5.0
     - type: waypoints
-      points: [{t: 6.0, position: [-1.95, 0.0, 1.0]}]
+      points: [{t: 6.0, position: [-1.96, 0.0, 1.0]}]
       attitude:
         type: surface_normal
         surface: {type: cylinder, centre: [0, 0, 0], axis: [0, 0, 1], radius: 1.5}
         yaw: 0.5
+      press: 5.0
+    - type: pause
+      duration: 1.0
+      attitude: {type: surface_normal, surface: {type: cylinder, centre: [0, 0, 0], axis: [0, 0, 1], radius: 1.5},
+                 yaw: 0.5}
       press: 5.0
     - type: waypoints
       points: [{t: 4.0, position: [-4.0, 0.0, 1.0]}]
