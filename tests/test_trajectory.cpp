@@ -9,13 +9,9 @@
 //    of the error dynamics under the zero-order hold.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <functional>
 #include <random>
 #include <string>
 

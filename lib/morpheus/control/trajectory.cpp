@@ -275,7 +275,7 @@ RotationJet sampleAttitude(const Segment& seg, double tau, const PositionSample&
     case AttitudeSegment::Kind::kSurfaceNormal:
       break;
   }
-  const RotationJet frame = pointingFrame(att, pointingJet(att, ps));
+  RotationJet frame = pointingFrame(att, pointingJet(att, ps));
   const YawProfile& y = att.yaw;
   if (y.psi0 == 0.0 && y.psi1 == 0.0) return frame;
   const SJet s = septicOver(tau, y.t0, y.t1);
