@@ -60,6 +60,10 @@ const Case kCases[] = {
      "less than twice trajectory.press_ramp", "10:14"},
     {"interpolate_to_next_without_next", "    - type: pause\n      duration: 1\n      attitude: {type: interpolate}\n",
      "but this is the last segment", "10:17"},
+    {"waypoint_times_too_uneven",
+     "    - type: waypoints\n      points: [{t: 0.001, position: [1, 0, 1]}, {t: 10, position: [2, 0, 1]}, {t: 10.001, "
+     "position: [3, 0, 1]}]\n",
+     "ill-conditioned", "9:15"},
     {"waypoints_with_duration", "    - type: waypoints\n      duration: 3\n      points: [{t: 1, position: [1, 0, 1]}]\n",
      "no 'duration'", "9:17"},
 };

@@ -222,10 +222,13 @@ std::vector<PolyPiece> minimumSnapPieces(const Eigen::Vector3d& p0_W, const std:
   }
   for (int i = 1; i < n; ++i) {  // derivatives 1..6 continuous at interior waypoints (time units)
     for (int m = 1; m <= 6; ++m, ++row) {
-      const double ratio = std::pow(T[i - 1] / T[i], m);
+      // T_ref^m (p_{i-1}^(m)(1) / T_{i-1}^m - p_i^(m)(0) / T_i^m) = 0, T_ref the shorter piece:
+      // both factors <= 1, the larger exactly 1 (balanced rows for uneven piece durations).
+      const double Tref = std::min(T[i - 1], T[i]);
+      const double left = std::pow(Tref / T[i - 1], m), right = std::pow(Tref / T[i], m);
       for (int k = 0; k < 8; ++k) {
-        A(row, 8 * (i - 1) + k) = at1(k, m);
-        A(row, 8 * i + k) = -ratio * at0(k, m);
+        A(row, 8 * (i - 1) + k) = left * at1(k, m);
+        A(row, 8 * i + k) = -right * at0(k, m);
       }
     }
   }

@@ -106,6 +106,15 @@ void readWaypoints(MapReader& r, const SegmentStart& start, Segment& seg) {
   seg.position.p0_W = start.p_W;
   seg.position.pieces = minimumSnapPieces(start.p_W, times, points);
   seg.duration = times.back();
+  // The solve is exact for sane timing; piece durations many orders apart make it ill-conditioned.
+  double scale = 1.0;
+  for (const Eigen::Vector3d& p : points) scale = std::max(scale, p.norm());
+  for (std::size_t i = 0; i < points.size(); ++i) {  // each piece's end (u = 1) at its waypoint
+    const Eigen::Vector3d end = seg.position.pieces[i].c.colwise().sum().transpose();
+    if ((end - points[i]).norm() > 1e-9 * scale) {
+      failAt(pts, ppath, src, "the minimum-snap solve through these waypoints is ill-conditioned (times too uneven)");
+    }
+  }
 }
 
 void readHelix(MapReader& r, const SegmentStart& start, Segment& seg) {
@@ -499,7 +508,8 @@ std::vector<KeySpec> trajectoryKeys() {
       openBelow(number(seg + "duration", 0.0, 1e9, "s", 0.0, "pause and helix: the segment's length")),
       plain(K::kList, seg + "points", "list of `{t, position}`", "required (waypoints)",
             "waypoints: `t` in (0, 1e9] s relative to the segment's start, strictly increasing; `position` [3] m "
-            "(W). The segment lasts until the last `t`"),
+            "(W). The segment lasts until the last `t`. Piece durations about 1000 times apart make the solve "
+            "ill-conditioned (an error)"),
       vector(seg + "centre", "[3] numbers", -inf, inf, "m", "required (helix)", "helix: the centre of its base circle (W)"),
       vector(seg + "axis", "[3] numbers", -inf, inf, "", "[0, 0, 1]",
              "helix: the axis (W, normalised, not zero); the angle is measured from e1 (x_W projected normal to the "
