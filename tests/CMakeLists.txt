@@ -13,7 +13,7 @@ add_executable(morpheus_tests
   test_world.cpp
 )
 target_compile_options(morpheus_tests PRIVATE ${MORPHEUS_WARNINGS})
-target_link_libraries(morpheus_tests PRIVATE morpheus GTest::gtest_main yaml-cpp)
+target_link_libraries(morpheus_tests PRIVATE morpheus GTest::gtest_main yaml-cpp fcl)
 target_compile_definitions(morpheus_tests PRIVATE
   MORPHEUS_SIM_EXE="$<TARGET_FILE:morpheus-sim>"
   MORPHEUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

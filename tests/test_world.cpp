@@ -10,6 +10,8 @@
 
 #include <unistd.h>
 
+#include <fcl/fcl.h>
+
 #include "morpheus/io/yaml_reader.hpp"
 #include "morpheus/world/mesh.hpp"
 #include "morpheus/world/world.hpp"
@@ -362,6 +364,118 @@ TEST(WorldDistance, AgreesWithBruteForceOnRandomPoses) {
       EXPECT_NEAR(bruteDistance(cfg.meshes[0], q), 0.0, 1e-9) << trial << " " << i;  // q is on the mesh
     }
   }
+}
+
+TEST(WorldDistance, CulledSearchEqualsEveryPairQueried) {
+  // The reference: every part against every object through FCL's public CollisionObject API
+  // (no culling, no seeding), the parts posed by hand (the gimbal geometry of
+  // RotorDiscsFollowTheGimbals). The reference uses FCL's own GJK as the world does: libccd's was
+  // found 7e-5 m off for a rotor disc against the mesh (a sampled rim agreed with GST_INDEP to 1e-9).
+  VehicleParams v;
+  v.tool.contact.enabled = true;
+  WorldConfig cfg;
+  cfg.meshes.push_back(placed(cylinderMesh(1.0, 2.0, 100), Eigen::Vector3d(0, 0, 1.5), Eigen::Quaterniond::Identity()));
+  Primitive ground;
+  ground.name = "ground";
+  ground.kind = Primitive::Kind::kBox;
+  ground.size = Eigen::Vector3d(20, 20, 1);
+  ground.pose.position_W = Eigen::Vector3d(0, 0, -0.5);
+  Primitive ball = ground;
+  ball.name = "ball";
+  ball.kind = Primitive::Kind::kSphere;
+  ball.radius = 0.4;
+  ball.pose.position_W = Eigen::Vector3d(1.8, 0.5, 0.8);
+  cfg.primitives = {ground, ball};
+  World w(cfg, v);
+  auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+  {
+    const MeshPlacement& m = cfg.meshes[0];
+    std::vector<fcl::Vector3d> verts(m.mesh->vertices.begin(), m.mesh->vertices.end());
+    std::vector<fcl::Triangle> tris;
+    for (const auto& t : m.mesh->triangles) tris.emplace_back(t[0], t[1], t[2]);
+    bvh->beginModel();
+    bvh->addSubModel(verts, tris);
+    bvh->endModel();
+  }
+  auto pose = [](const Eigen::Matrix3d& R, const Eigen::Vector3d& p) {
+    fcl::Transform3d X = fcl::Transform3d::Identity();
+    X.linear() = R;
+    X.translation() = p;
+    return X;
+  };
+  std::vector<fcl::CollisionObjectd> objects;
+  objects.emplace_back(bvh, pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 1.5)));
+  objects.emplace_back(std::make_shared<fcl::Boxd>(20, 20, 1), pose(Eigen::Matrix3d::Identity(), ground.pose.position_W));
+  objects.emplace_back(std::make_shared<fcl::Sphered>(0.4), pose(Eigen::Matrix3d::Identity(), ball.pose.position_W));
+  const VehicleShapes& sh = v.shapes;
+  auto body = std::make_shared<fcl::Boxd>(sh.body_size.x(), sh.body_size.y(), sh.body_size.z());
+  auto disc = std::make_shared<fcl::Cylinderd>(sh.rotor_radius, sh.rotor_thickness);
+  const Eigen::Vector3d rod_B = v.tool.contact.p_BT - v.tool.rod_base_B;
+  auto rod = std::make_shared<fcl::Cylinderd>(v.tool.rod_radius, rod_B.norm());
+  auto point = std::make_shared<fcl::Sphered>(0.0);
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int collisions = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const double az = M_PI * u(rng);
+    const Eigen::Vector3d p_W = (1.25 + 0.4 * u(rng)) * Eigen::Vector3d(std::cos(az), std::sin(az), 0) +
+                                Eigen::Vector3d(0, 0, 0.6 + 0.5 * u(rng));
+    const Eigen::Quaterniond q_WB = randomRotation(rng);
+    StateVector x = stateAt(p_W, q_WB);
+    for (int j = 0; j < 8; ++j) x[idx::kAlpha + j] = u(rng);
+    const Eigen::Matrix3d R_WB = q_WB.toRotationMatrix();
+    std::vector<std::pair<fcl::CollisionObjectd, int>> parts;
+    parts.emplace_back(fcl::CollisionObjectd(body, pose(R_WB, p_W)), kPartBody);
+    for (int i = 0; i < 4; ++i) {
+      const double a = x[idx::kAlpha + i], b = x[idx::kBeta + i];
+      const Eigen::Matrix3d R_BP =
+          (Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(b, Eigen::Vector3d::UnitX())).toRotationMatrix();
+      for (int j = 0; j < 2; ++j) {
+        const Eigen::Vector3d c_B = v.arm_positions[i] + (j == 0 ? 1.0 : -1.0) * sh.rotor_offset * R_BP.col(2);
+        parts.emplace_back(fcl::CollisionObjectd(disc, pose(R_WB * R_BP, p_W + R_WB * c_B)), kPartRotor1Upper + 2 * i + j);
+      }
+    }
+    const Eigen::Matrix3d R_rod = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), rod_B).toRotationMatrix();
+    parts.emplace_back(fcl::CollisionObjectd(rod, pose(R_WB * R_rod, p_W + R_WB * (v.tool.rod_base_B + rod_B / 2))),
+                       kPartToolRod);
+    for (int exclude = 0; exclude < 2; ++exclude) {
+      double best = INFINITY;
+      int best_part = -1;
+      bool touching = false;  // a part other than the tip at distance <= 0
+      for (auto& [part, id] : parts)
+        for (auto& o : objects) {
+          fcl::DistanceRequestd req;
+          req.gjk_solver_type = fcl::GST_INDEP;
+          req.distance_tolerance = 1e-9;
+          fcl::DistanceResultd res;
+          fcl::distance(&o, &part, req, res);
+          const double d = std::max(res.min_distance, 0.0);  // -1: intersecting
+          touching = touching || d <= 0.0;
+          if (d < best) best = d, best_part = id;
+        }
+      if (!exclude) {
+        fcl::CollisionObjectd tip(point, pose(Eigen::Matrix3d::Identity(), p_W + R_WB * v.tool.contact.p_BT));
+        for (auto& o : objects) {
+          fcl::DistanceRequestd req;
+          fcl::DistanceResultd res;
+          fcl::distance(&o, &tip, req, res);
+          // A point inside a primitive: FCL -1, the world's convention 0 (docs/world.md).
+          const double d = std::max(res.min_distance, 0.0) - v.tool.contact.tip_radius;
+          if (d < best) best = d, best_part = kPartToolTip;
+        }
+      }
+      ClearanceResult out;
+      w.clearance(x, exclude == 1, out);
+      // Tolerance: GJK's (1e-9 on both sides; the searches visit the triangles in other orders).
+      EXPECT_NEAR(out.distance, best, 1e-8) << trial << " part " << out.part << " ref part " << best_part;
+      if (best > 0.0) {
+        EXPECT_EQ(out.part, best_part) << trial << " " << out.distance << " " << best;
+      }
+      EXPECT_EQ(out.collision, touching) << trial;
+      collisions += out.collision ? 1 : 0;
+    }
+  }
+  EXPECT_GT(collisions, 10);  // touching states were sampled
 }
 
 // ---- rotor discs ---------------------------------------------------------------------------

@@ -25,8 +25,19 @@ inline fcl::OBBRSSd placeBv(const fcl::OBBRSSd& bv_P, const fcl::Transform3d& X_
   return out;
 }
 
+// GJK's convergence tolerance (m): FCL's default 1e-6 left distances up to 2e-6 m above the truth
+// (the GJK distance converges from above); 1e-9 costs no measurable time here.
+constexpr double kGjkTolerance = 1e-9;
+
+inline Solver solver() {
+  Solver s;
+  s.gjk_tolerance = kGjkTolerance;
+  return s;
+}
+
 inline fcl::DistanceRequestd request() {
   fcl::DistanceRequestd req;
+  req.distance_tolerance = kGjkTolerance;  // becomes the solver's gjk_tolerance in fcl::distance
   req.enable_nearest_points = true;
   req.gjk_solver_type = fcl::GST_INDEP;
   return req;

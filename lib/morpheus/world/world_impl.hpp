@@ -59,7 +59,7 @@ struct World::Impl {
   VehicleParams vehicle;
   Eigen::Matrix3d R_B_rod = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p_B_rod = Eigen::Vector3d::Zero();
-  fclq::Solver solver;
+  fclq::Solver solver = fclq::solver();
   fcl::DistanceRequestd request = fclq::request();
   // Candidate (part, object) pairs with their lower bounds: sized at construction.
   struct Pair {
