@@ -375,6 +375,13 @@ void Integrator::setContactSurface(const ContactSurface* surface) {
 
 const ContactPatch* Integrator::contactPatch() const { return contactOn() ? &patch_ : nullptr; }
 
+bool Integrator::updateContactPatch(const StateVector& x) {
+  if (!refreshPatchIfOutside(x.data())) return false;
+  // A new patch changes the right-hand side: CVODE restarts at the next tick.
+  if (cvode_) cvode_->initialized = false;
+  return true;
+}
+
 void Integrator::refreshPatchAt(const double* x) {
   surface_->refreshPatch(tipPositionW(model_, x), model_.params.tool.contact.tip_radius, patch_);
   ++stats_.patch_refreshes;
@@ -403,8 +410,7 @@ bool Integrator::keepsHistoryAcrossInputChanges() const {
 bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, StateVector& x) {
   ++stats_.ticks;
   stopped_ = false;
-  // A patch refreshed at the tick's start changes the right-hand side: CVODE restarts.
-  if (refreshPatchIfOutside(x.data()) && cvode_) cvode_->initialized = false;
+  updateContactPatch(x);
   if (config_.method == IntegratorMethod::kRk4) return advanceRk4(t0, t1, cmd, x);
   if (erk_) return advanceErk(t0, t1, cmd, x);
   return advanceCvode(t0, t1, cmd, x);

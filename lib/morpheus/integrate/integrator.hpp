@@ -129,6 +129,9 @@ class Integrator {
   // the wrench with its contact part and contactSampleAt(model, contactPatch(), x, sample) the
   // contact's force, penetration and state.
   const ContactPatch* contactPatch() const;
+  // What advance() does first: refresh the patch for state x if it is invalid or x's tip is
+  // outside its ball (true if refreshed). For the log row at t0, before the first tick.
+  bool updateContactPatch(const StateVector& x);
   bool contactOn() const { return surface_ != nullptr && model_.params.tool.contact.enabled; }
   const ContactEventLog& contactEventLog() const { return contact_log_; }
 
