@@ -66,6 +66,9 @@ void expectDerivativesMatch(const Trajectory& tr, int samples, unsigned seed) {
   double worst[5] = {0, 0, 0, 0, 0};
   for (int i = 0; i < samples; ++i) {
     const double t = ut(rng);
+    bool near_join = false;  // snap is discontinuous at joins: keep the stencil inside a segment
+    for (const Segment& seg : tr.segments) near_join = near_join || std::abs(t - seg.t0) < 2 * h;
+    if (near_join) continue;
     const DesiredState m = tr.at(t - h), d = tr.at(t), p = tr.at(t + h);
     const Eigen::Vector3d v_fd = (p.p_W - m.p_W) / (2 * h), a_fd = (p.v_W - m.v_W) / (2 * h),
                           j_fd = (p.a_W - m.a_W) / (2 * h);
