@@ -128,7 +128,11 @@ BodyWrench Simulation::currentWrench() const {
 }
 
 void Simulation::sampleContact() {
-  if (toolOn()) contactSampleAt(model_, integrator_.contactPatch(), x_.data(), contact_);
+  if (!toolOn()) return;
+  // The refresh the next advance() would make first (the same state): the row at t0, and a row
+  // whose tip has left its patch's ball since the last tick, then see the patch the tick will use.
+  if (world_) integrator_.updateContactPatch(x_);
+  contactSampleAt(model_, integrator_.contactPatch(), x_.data(), contact_);
 }
 
 void Simulation::sampleCamera() {
