@@ -697,6 +697,35 @@ TEST(WorldPatch, AnalyticPrimitivesWithinTheDocumentedBound) {
   }
 }
 
+TEST(WorldPatch, EmptyWorldFarBallAndGeneralFloor) {
+  const double r = 0.01;
+  World empty(WorldConfig{}, VehicleParams{});
+  ContactPatch patch;
+  empty.refreshPatch(Eigen::Vector3d(0, 0, 1), r, patch);
+  EXPECT_FALSE(patch.valid);
+  ClearanceResult out;
+  empty.clearance(stateAt(Eigen::Vector3d(0, 0, 1)), false, out);
+  EXPECT_EQ(out.part, -1);
+  EXPECT_FALSE(out.collision);
+  EXPECT_TRUE(std::isinf(out.distance));
+  // A meshed sphere: far from it the ball is (d - r)/2; near, at least the general radius
+  // -e + sqrt(e (e + 2 d)) (0.44 mm at d = 1 cm), both about the tip centre.
+  WorldConfig cfg;
+  cfg.meshes.push_back(placed(sphereMesh(0.5, 16, 32), Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity()));
+  World w(cfg, VehicleParams{});
+  const Eigen::Vector3d p_far(0.3, 0.4, 1.5);
+  w.refreshPatch(p_far, r, patch);
+  const double d_far = bruteDistance(cfg.meshes[0], p_far);
+  EXPECT_TRUE(patch.valid);
+  EXPECT_EQ(patch.centre_W, p_far);
+  EXPECT_NEAR(patch.radius, (d_far - r) / 2, 1e-12);
+  const Eigen::Vector3d p_near = Eigen::Vector3d(0.3, 0.4, 1.0).normalized() * 0.51;
+  w.refreshPatch(p_near, r, patch);
+  const double d = bruteDistance(cfg.meshes[0], p_near), e = kPatchTolerance;
+  EXPECT_GE(patch.radius, -e + std::sqrt(e * (e + 2 * d)) - 1e-15);
+  EXPECT_NEAR(patchGap(patch, p_near, r), d - r, 1e-12);  // exact at the centre
+}
+
 // ---- mesh files ----------------------------------------------------------------------------
 
 namespace {
