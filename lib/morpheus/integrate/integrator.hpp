@@ -10,6 +10,8 @@
 // reference with `substeps` steps per tick. ARKODE's explicit Runge-Kutta (ERKStep, Dormand-Prince
 // 5(4)) is an option: a one-step method has no history to lose at a restart, so re-initialising
 // it at every tick costs little; each tick starts with the step size the last one ended with.
+// Tool-tip contact (setContactSurface, docs/contact.md): CVODE and ARKODE locate the contact
+// events by their own root finding and restart at each; RK4 splits a substep at the zero.
 #pragma once
 
 #include <csignal>
