@@ -10,9 +10,15 @@ add_executable(morpheus_tests
   test_nvector_ops.cpp
   test_actuator_flow.cpp
   test_output.cpp
+  test_camera.cpp
+  test_world_cli.cpp
+  test_world.cpp
+  test_contact.cpp
+  test_trajectory.cpp
+  test_trajectory_cli.cpp
 )
 target_compile_options(morpheus_tests PRIVATE ${MORPHEUS_WARNINGS})
-target_link_libraries(morpheus_tests PRIVATE morpheus GTest::gtest_main yaml-cpp)
+target_link_libraries(morpheus_tests PRIVATE morpheus GTest::gtest_main yaml-cpp fcl)
 target_compile_definitions(morpheus_tests PRIVATE
   MORPHEUS_SIM_EXE="$<TARGET_FILE:morpheus-sim>"
   MORPHEUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -27,6 +33,20 @@ if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
   target_link_libraries(morpheus_noalloc_tests PRIVATE morpheus GTest::gtest_main)
   target_compile_definitions(morpheus_noalloc_tests PRIVATE MORPHEUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(morpheus_noalloc_tests DISCOVERY_TIMEOUT 60)
+  add_executable(morpheus_world_noalloc_tests test_world_noalloc.cpp)
+  target_compile_options(morpheus_world_noalloc_tests PRIVATE ${MORPHEUS_WARNINGS})
+  target_link_libraries(morpheus_world_noalloc_tests PRIVATE morpheus GTest::gtest_main)
+  gtest_discover_tests(morpheus_world_noalloc_tests DISCOVERY_TIMEOUT 60)
+  # Contact ticks (tests/test_contact.cpp with its malloc counter compiled in).
+  add_executable(morpheus_contact_noalloc_tests test_contact.cpp)
+  target_compile_options(morpheus_contact_noalloc_tests PRIVATE ${MORPHEUS_WARNINGS})
+  target_link_libraries(morpheus_contact_noalloc_tests PRIVATE morpheus GTest::gtest_main)
+  target_compile_definitions(morpheus_contact_noalloc_tests PRIVATE MORPHEUS_COUNT_ALLOCATIONS)
+  gtest_discover_tests(morpheus_contact_noalloc_tests DISCOVERY_TIMEOUT 60)
+  add_executable(morpheus_traj_noalloc_tests test_trajectory_noalloc.cpp)
+  target_compile_options(morpheus_traj_noalloc_tests PRIVATE ${MORPHEUS_WARNINGS})
+  target_link_libraries(morpheus_traj_noalloc_tests PRIVATE morpheus GTest::gtest_main)
+  gtest_discover_tests(morpheus_traj_noalloc_tests DISCOVERY_TIMEOUT 60)
 endif()
 
 # The library's folders are layers: no include reaches up (tests/check_layers.py).
@@ -38,3 +58,8 @@ add_test(NAME LibraryLayers COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE
 find_program(MORPHEUS_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 add_test(NAME PlotFigures COMMAND ${MORPHEUS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_plot.py
   $<TARGET_FILE:morpheus-sim> ${PROJECT_SOURCE_DIR})
+
+# The committed meshes are exactly what tools/make_meshes.py makes (byte for byte), and each is
+# closed (or open only at its documented ends), consistently oriented and to size (docs/meshes.md).
+add_test(NAME MeshesReproducible
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/make_meshes.py --check)

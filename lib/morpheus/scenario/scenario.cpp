@@ -10,6 +10,8 @@
 #include <fmt/format.h>
 
 #include "morpheus/io/yaml_reader.hpp"
+#include "morpheus/scenario/trajectory_yaml.hpp"
+#include "morpheus/scenario/world_yaml.hpp"
 
 namespace morpheus {
 
@@ -346,8 +348,6 @@ void readEnvironment(MapReader& top, Scenario& s) {
   r.finish();
 }
 
-Eigen::Matrix3d readAttitude(MapReader& r);
-
 void readInitial(MapReader& top, Scenario& s) {
   YAML::Node n = top.get("initial_state");
   if (!n) return;
@@ -396,28 +396,6 @@ Eigen::Vector3d readGain(const YAML::Node& n, const std::string& path, const Yam
   return readVectorInRange(n, path, src, 3, spec);
 }
 
-Eigen::Matrix3d readAttitude(MapReader& r) {
-  YAML::Node qn = r.get("quaternion");
-  YAML::Node en = r.get("rpy");
-  const YamlSource& src = r.source();
-  if (qn && en) failAt(r.node(), r.path(), src, "give either 'quaternion' or 'rpy', not both");
-  if (qn) {
-    const Eigen::Vector4d q = readVector(qn, r.childPath("quaternion"), src, 4);
-    if (std::abs(q.norm() - 1.0) > 1e-6) {
-      failAt(qn, r.childPath("quaternion"), src,
-             "expected a unit quaternion [w, x, y, z] (norm within 1e-6 of 1), got norm " + formatNumber(q.norm()));
-    }
-    return Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
-  }
-  if (en) {
-    const Eigen::Vector3d rpy = readVec3(en, r.childPath("rpy"), src);
-    return (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
-            Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
-        .toRotationMatrix();
-  }
-  return Eigen::Matrix3d::Identity();
-}
-
 void readGeometric(MapReader& r, Scenario& s) {
   const YamlSource& src = r.source();
   s.mode = Scenario::ControlMode::kGeometric;
@@ -463,44 +441,6 @@ void readAllocator(MapReader& top, Scenario& s) {
     gr.boolean("guard", s.allocator.seam_guard);
     gr.ranged("margin", s.allocator.seam_margin, key("allocator.seam.margin"));
     gr.finish();
-  }
-  r.finish();
-}
-
-void readTrajectory(MapReader& top, Scenario& s) {
-  YAML::Node n = top.get("trajectory");
-  const YamlSource& src = top.source();
-  if (s.mode != Scenario::ControlMode::kGeometric) {
-    if (n) failAt(n, "trajectory", src, "a trajectory needs controller.type: geometric");
-    return;
-  }
-  if (!n) failAt(top.node(), "", src, "missing required key 'trajectory' (controller.type: geometric)");
-  MapReader r(n, "trajectory", src);
-  const std::string type = readChoice(r.require("type"), r.childPath("type"), src, {"setpoints", "poses", "constant_rate"});
-  s.trajectory.type = type == "setpoints" ? Trajectory::Type::kSetpoints
-                      : type == "poses"   ? Trajectory::Type::kPoses
-                                          : Trajectory::Type::kConstantRate;
-  YAML::Node pts = r.require("points");
-  const std::string ppath = r.childPath("points");
-  if (!pts.IsSequence() || pts.size() == 0) failAt(pts, ppath, src, "expected a non-empty sequence of {t, position, rpy|quaternion}");
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    MapReader pr(pts[i], ppath + "[" + std::to_string(i) + "]", src);
-    Pose p;
-    p.t = readNonNegative(pr.require("t"), pr.childPath("t"), src);
-    if (i > 0 && !(p.t > s.trajectory.poses.back().t)) {
-      failAt(pts[i]["t"], pr.childPath("t"), src, "times must increase strictly from point to point");
-    }
-    p.p_W = readVec3(pr.require("position"), pr.childPath("position"), src);
-    p.R_WD = readAttitude(pr);
-    pr.finish();
-    s.trajectory.poses.push_back(p);
-  }
-  if (s.trajectory.type == Trajectory::Type::kConstantRate) {
-    s.trajectory.rate_D = readVec3(r.require("rate"), r.childPath("rate"), src);
-    if (pts.size() != 1) failAt(pts, ppath, src, "constant_rate takes exactly one point (the start pose)");
-  } else {
-    r.allow("rate");
-    if (r.get("rate")) failAt(r.get("rate"), r.childPath("rate"), src, "'rate' applies to type: constant_rate only");
   }
   r.finish();
 }
@@ -621,22 +561,57 @@ void readLimits(MapReader& top, Scenario& s) {
   r.finish();
 }
 
+// The metrics this scenario computes (what `expect` may name).
+std::vector<std::string> metricNames(const Scenario& s) {
+  std::vector<std::string> names = openLoopMetricNames();
+  auto add = [&](const std::vector<std::string>& more) { names.insert(names.end(), more.begin(), more.end()); };
+  if (s.mode == Scenario::ControlMode::kGeometric) add(closedLoopMetricNames());
+  if (!s.world.empty()) add(worldMetricNames());
+  if (s.vehicle.tool.contact.enabled) add(contactMetricNames());
+  if (s.vehicle.camera.enabled) add(cameraMetricNames());
+  return names;
+}
+
+// Why a known metric is not computed here ("" when it is).
+std::string metricNeeds(const std::string& metric) {
+  auto in = [&](const std::vector<std::string>& v) { return std::find(v.begin(), v.end(), metric) != v.end(); };
+  if (in(closedLoopMetricNames())) return "this metric needs controller.type: geometric";
+  if (in(worldMetricNames())) return "this metric needs a non-empty `world`";
+  if (in(contactMetricNames())) return "this metric needs the vehicle's tool (`tool.enabled: true`)";
+  if (in(cameraMetricNames())) return "this metric needs the vehicle's camera (`camera.enabled: true`)";
+  return "";
+}
+
+// {from: t0, to: t1}: 0 <= from < to <= duration (either may be left out: 0, duration).
+void readWindow(MapReader& er, const Scenario& s, Expectation& e) {
+  const YamlSource& src = er.source();
+  const YAML::Node fn = er.get("from"), tn = er.get("to");
+  if (!fn && !tn) return;
+  e.windowed = true;
+  e.from = fn ? readNumber(fn, er.childPath("from"), src) : 0.0;
+  e.to = tn ? readNumber(tn, er.childPath("to"), src) : s.duration;
+  if (e.from < 0.0) failAt(fn, er.childPath("from"), src, "expected from >= 0 s, got " + formatNumber(e.from));
+  if (e.to > s.duration) {
+    failAt(tn, er.childPath("to"), src,
+           "expected to <= duration (" + formatNumber(s.duration) + " s), got " + formatNumber(e.to));
+  }
+  if (!(e.from < e.to)) {
+    failAt(tn ? tn : fn, er.childPath(tn ? "to" : "from"), src,
+           "expected from < to, got from = " + formatNumber(e.from) + " s, to = " + formatNumber(e.to) + " s");
+  }
+}
+
 void readExpect(MapReader& top, Scenario& s) {
   YAML::Node n = top.get("expect");
   if (!n) return;
   const YamlSource& src = top.source();
   MapReader r(n, "expect", src);
-  std::vector<std::string> names = openLoopMetricNames();
-  if (s.mode == Scenario::ControlMode::kGeometric) {
-    names.insert(names.end(), closedLoopMetricNames().begin(), closedLoopMetricNames().end());
-  }
+  const std::vector<std::string> names = metricNames(s);
   for (auto it = n.begin(); it != n.end(); ++it) {
     const std::string metric = it->first.Scalar();
     if (std::find(names.begin(), names.end(), metric) == names.end()) {
-      const auto& cl = closedLoopMetricNames();
-      if (std::find(cl.begin(), cl.end(), metric) != cl.end()) {
-        failAt(it->first, r.childPath(metric), src, "this metric needs controller.type: geometric");
-      }
+      const std::string needs = metricNeeds(metric);
+      if (!needs.empty()) failAt(it->first, r.childPath(metric), src, needs);
       continue;  // finish() reports it
     }
     Expectation e;
@@ -650,8 +625,11 @@ void readExpect(MapReader& top, Scenario& s) {
       e.has_min = true;
       e.min = readNumber(m, er.childPath("min"), src);
     }
+    readWindow(er, s, e);
     er.finish();
-    if (!e.has_max && !e.has_min) failAt(r.get(metric), er.path(), src, "expected {max: VALUE} and/or {min: VALUE}");
+    if (!e.has_max && !e.has_min) {
+      failAt(r.get(metric), er.path(), src, "expected {max: VALUE} and/or {min: VALUE} (and optionally {from, to})");
+    }
     s.expect.push_back(e);
   }
   for (const auto& m : names) r.allow(m);
@@ -678,6 +656,22 @@ const std::vector<std::string>& closedLoopMetricNames() {
   static const std::vector<std::string> names = {"max_psi",  "max_theta",   "rms_ep",       "max_ep",
                                                  "final_ep", "final_psi",   "final_theta",  "max_residual",
                                                  "saturated_fraction", "seam_transits"};
+  return names;
+}
+
+const std::vector<std::string>& worldMetricNames() {
+  static const std::vector<std::string> names = {"min_clearance", "collisions"};
+  return names;
+}
+
+const std::vector<std::string>& contactMetricNames() {
+  static const std::vector<std::string> names = {"contact_fraction", "max_normal_force", "mean_normal_force",
+                                                 "max_penetration"};
+  return names;
+}
+
+const std::vector<std::string>& cameraMetricNames() {
+  static const std::vector<std::string> names = {"max_cam_err", "in_view_fraction"};
   return names;
 }
 
@@ -732,11 +726,10 @@ std::vector<KeySpec> topAndStateKeys() {
   };
 }
 
-std::vector<KeySpec> controlKeys() {
+std::vector<KeySpec> controllerKeys() {
   using K = KeySpec::Kind;
   using namespace schema;
   const Scenario d;
-  const double inf = INFINITY;
   return {
       plain(K::kChoice, "controller.type", "`open_loop` or `geometric`", "required",
             "`open_loop`: actuator commands from `schedule`; `geometric`: the closed loop (Closed loop, below)"),
@@ -759,14 +752,14 @@ std::vector<KeySpec> controlKeys() {
             "lower, arm 2 upper, ...), within [speed_min, speed_max]. The first point needs all three; later "
             "points may omit any, which then holds its previous value. The actuators start at the first point's "
             "command"),
-      plain(K::kChoice, "trajectory.type", "`setpoints`, `poses` or `constant_rate`", "required (geometric)",
-            "`setpoints`: each pose held from its `t` (steps); `poses`: rest-to-rest quintic between consecutive "
-            "poses (translation, and rotation about the fixed axis of R_0^T R_1), analytic v, a, w, w'; "
-            "`constant_rate`: one pose rotating at `rate`"),
-      plain(K::kList, "trajectory.points", "list", "required (geometric)",
-            "`{t, position: [3] m (W), rpy: [3] rad or quaternion: [w, x, y, z]}` (R_WD); `t` >= 0 s, strictly "
-            "increasing. Before the first `t` and after the last the pose is held"),
-      vector("trajectory.rate", "[3] numbers", -inf, inf, "rad/s", "", "constant_rate only, in the desired frame"),
+  };
+}
+
+std::vector<KeySpec> allocatorKeys() {
+  using K = KeySpec::Kind;
+  using namespace schema;
+  const Scenario d;
+  return {
       plain(K::kBool, "allocator.closed_form", "bool", d.allocator.use_closed_form ? "true" : "false",
             "use the paper's closed form where it is exact (symmetric layout, lz = 0); otherwise the pseudo-inverse"),
       plain(K::kChoice, "allocator.saturation", "`keep_torque` or `scale_wrench`", "keep_torque",
@@ -842,7 +835,13 @@ std::vector<KeySpec> limitsAndOutputKeys() {
       "`final_px`, `final_py`, `final_pz`, `min_pz`, `max_pz` (m); geometric only, sampled at the control ticks: "
       "`max_psi`, `final_psi` (Psi, no unit), `max_theta`, `final_theta` (attitude error angle, rad), `max_ep`, "
       "`rms_ep`, `final_ep` (m), `max_residual` (allocation residual, N and N m), `saturated_fraction` (share of "
-      "ticks), `seam_transits` (transits begun, see `allocator.seam`)";
+      "ticks), `seam_transits` (transits begun, see `allocator.seam`); with a `world`, at the log samples: "
+      "`min_clearance` (m), `collisions` (collisions begun); with the tool, at the control ticks: "
+      "`contact_fraction` (share of ticks in contact), `max_normal_force`, `mean_normal_force` (N, the mean over "
+      "the ticks in contact), `max_penetration` (m); with the camera, at the control ticks: `max_cam_err` (rad), "
+      "`in_view_fraction`. Every metric accepts a window `{from: t0, to: t1}` (s, 0 <= from < to <= duration; "
+      "either may be left out): it is then computed over the samples with from <= t <= to (`final_*`: the last "
+      "such sample)";
   return {
       openBelow(number("limits.max_position", 0.0, inf, "m", d.limits.max_position,
                        "divergence bound on |p_W| (exit 3)")),
@@ -865,13 +864,15 @@ std::vector<KeySpec> limitsAndOutputKeys() {
             "simulation's. `auto`: the thread when the run logs at least 2000 rows and the process may run on two "
             "or more CPUs (its affinity mask; a CPU quota such as `docker --cpus=1` is not seen: set false there). "
             "The file is byte for byte the same either way; summary.json's `csv_writer_thread` says which ran"),
-      plain(K::kMap, "expect.<metric>", "`{max: v}` and/or `{min: v}`, finite numbers", "", metrics),
+      plain(K::kMap, "expect.<metric>", "`{max: v}` and/or `{min: v}`, finite numbers; optional `from`, `to` (s)", "",
+            metrics),
   };
 }
 
 std::vector<KeySpec> buildScenarioKeys() {
   std::vector<KeySpec> keys;
-  for (auto&& section : {topAndStateKeys(), controlKeys(), integratorKeys(), limitsAndOutputKeys()}) {
+  for (auto&& section : {topAndStateKeys(), controllerKeys(), trajectoryKeys(), allocatorKeys(), integratorKeys(),
+                         worldKeys(), limitsAndOutputKeys()}) {
     keys.insert(keys.end(), section.begin(), section.end());
   }
   return keys;
@@ -931,6 +932,8 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& s
   readIntegrator(top, s);
   readOutput(top, s);
   readLimits(top, s);
+  readWorld(top, dir, s);
+  readCamera(top, s);
   readExpect(top, s);
   top.finish();
 
