@@ -15,6 +15,7 @@ add_executable(morpheus_tests
   test_world.cpp
   test_contact.cpp
   test_trajectory.cpp
+  test_flights.cpp
 )
 target_compile_options(morpheus_tests PRIVATE ${MORPHEUS_WARNINGS})
 target_link_libraries(morpheus_tests PRIVATE morpheus GTest::gtest_main yaml-cpp)

@@ -665,8 +665,8 @@ const std::vector<std::string>& worldMetricNames() {
 }
 
 const std::vector<std::string>& contactMetricNames() {
-  static const std::vector<std::string> names = {"contact_fraction", "max_normal_force", "mean_normal_force",
-                                                 "max_penetration"};
+  static const std::vector<std::string> names = {"contact_fraction", "max_normal_force", "min_normal_force",
+                                                 "mean_normal_force", "max_penetration"};
   return names;
 }
 
@@ -837,7 +837,8 @@ std::vector<KeySpec> limitsAndOutputKeys() {
       "`rms_ep`, `final_ep` (m), `max_residual` (allocation residual, N and N m), `saturated_fraction` (share of "
       "ticks), `seam_transits` (transits begun, see `allocator.seam`); with a `world`, at the log samples: "
       "`min_clearance` (m), `collisions` (collisions begun); with the tool, at the control ticks: "
-      "`contact_fraction` (share of ticks in contact), `max_normal_force`, `mean_normal_force` (N, the mean over "
+      "`contact_fraction` (share of ticks in contact), `max_normal_force`, `min_normal_force` (N; 0 at a tick out "
+      "of contact, so a `min` bound also requires contact at every tick), `mean_normal_force` (N, the mean over "
       "the ticks in contact), `max_penetration` (m); with the camera, at the control ticks: `max_cam_err` (rad), "
       "`in_view_fraction`. Every metric accepts a window `{from: t0, to: t1}` (s, 0 <= from < to <= duration; "
       "either may be left out): it is then computed over the samples with from <= t <= to (`final_*`: the last "

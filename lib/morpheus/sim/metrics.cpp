@@ -72,6 +72,9 @@ void Metrics::updateTick(const Simulation& sim) {
         m.sum_normal_force += c.normal_force;
       }
       m.max_normal_force = std::max(m.max_normal_force, c.normal_force);
+      // Out of contact the force is 0 (whatever the sample holds), so that a band {min, max}
+      // on the force over a window also asks for contact at every tick of it.
+      m.min_normal_force = std::min(m.min_normal_force, c.in_contact ? c.normal_force : 0.0);
       m.max_penetration = std::max(m.max_penetration, c.penetration);
     }
     if (sim.cameraOn()) {
@@ -131,6 +134,7 @@ std::map<std::string, double> Metrics::values(const Simulation& sim, std::size_t
   if (sim.toolOn()) {
     v["contact_fraction"] = fraction(m.contact_ticks, m.tool_ticks);
     v["max_normal_force"] = m.max_normal_force;
+    v["min_normal_force"] = m.tool_ticks ? m.min_normal_force : 0.0;
     v["mean_normal_force"] = m.contact_ticks ? m.sum_normal_force / double(m.contact_ticks) : 0.0;
     v["max_penetration"] = m.max_penetration;
   }

@@ -33,7 +33,7 @@ struct MetricSet {
   long collisions_first = -1, collisions_last = 0;
   // contact
   long contact_ticks = 0, tool_ticks = 0;
-  double max_normal_force = 0.0, sum_normal_force = 0.0, max_penetration = 0.0;
+  double max_normal_force = 0.0, min_normal_force = INFINITY, sum_normal_force = 0.0, max_penetration = 0.0;
   // camera
   long camera_ticks = 0, in_view_ticks = 0;
   double max_cam_err = 0.0;
