@@ -48,7 +48,7 @@ world:
 camera:
   target: {mesh: lamp_post}
 output:
-  log_rate: 100
+  log_rate: 20   # CSV rows and clearance samples (FCL, the run's main cost); camera metrics at every tick
 expect:
   max_cam_err: {max: 0.017453292519943295}   # 1 deg, at every control tick
   in_view_fraction: {min: 1.0}

@@ -45,7 +45,7 @@ world:
     - {file: ../meshes/conduit.glb, name: conduit}
   stop_on_collision: true
 output:
-  log_rate: 100
+  log_rate: 50   # CSV rows and clearance samples (tests/test_flights.cpp checks every tick)
 expect:
   collisions: {max: 0}
   min_clearance: {min: 0.05}

@@ -15,22 +15,23 @@ vehicle:
   file: vehicles/morpheus.yaml
   tool: {enabled: true}
 initial_state:
-  position: [-4.0, 0.0, 5.0]
+  position: [-3.464101615138, -2.0, 5.0]
+  rpy: [0.0, 0.0, 0.5235987755982988]
 controller:
   type: geometric
   rate: 1000
   gains: {kp: 60.0, kv: 60.0, kR: 16.0, kw: 1.5}
 trajectory:
   type: segments
-  start: {position: [-4.0, 0.0, 5.0]}
+  start: {position: [-3.464101615138, -2.0, 5.0], rpy: [0.0, 0.0, 0.5235987755982988]}
   press_ramp: 0.5
   segments:
     # 0-4 s approach, level, to a 4 cm standoff
     - type: waypoints
-      points: [{t: 4.0, position: [-2.0, 0.0, 5.0]}]
+      points: [{t: 4.0, position: [-1.732050807569, -1.0, 5.0]}]
     # 4-6 s touch: the tip onto the wall
     - type: waypoints
-      points: [{t: 2.0, position: [-1.96, 0.0, 5.0]}]
+      points: [{t: 2.0, position: [-1.697409791417, -0.98, 5.0]}]
       attitude: &wall {type: surface_normal, surface: {type: cylinder, centre: [0, 0, 0], axis: [0, 0, 1], radius: 1.5}}
     # 6-7 s press in (the force ramps up over 0.5 s); the contact phase is 6-42 s
     - type: pause
@@ -39,19 +40,19 @@ trajectory:
       press: 5.0
     # 7-12 s ascend the wall to its top (z = 7 m)
     - type: waypoints
-      points: [{t: 5.0, position: [-1.96, 0.0, 7.0]}]
+      points: [{t: 5.0, position: [-1.697409791417, -0.98, 7.0]}]
       attitude: *wall
       press: 5.0
     # 12-22 s over the dome to 30 deg latitude: an arc about the dome's centre, pitching 30 deg (slowly:
     # the dome's facets, 5.625 deg bands 1.8 mm inside the sphere, kick the pressed tip at each ring)
     - type: helix
       centre: [0, 0, 7.0]
-      axis: [0, 1, 0]
+      axis: [0.5, -0.8660254037844386, 0]
       radius: 1.96
-      turns: 0.08333333333333333
+      turns: -0.08333333333333333
       start_angle: 3.141592653589793
       duration: 10.0
-      attitude: &dome {type: surface_normal, surface: {type: sphere, centre: [0, 0, 7.0], radius: 1.5}}
+      attitude: {type: surface_normal, surface: {type: sphere, centre: [0, 0, 7.0], radius: 1.5}}
       press: 5.0
     # 22-26 s turn 0.6 rad about the tool axis
     - type: pause
@@ -62,16 +63,16 @@ trajectory:
     # 26-36 s back down the dome
     - type: helix
       centre: [0, 0, 7.0]
-      axis: [0, 1, 0]
+      axis: [0.5, -0.8660254037844386, 0]
       radius: 1.96
-      turns: -0.08333333333333333
-      start_angle: 3.665191429188092
+      turns: 0.08333333333333333
+      start_angle: 2.6179938779914944
       duration: 10.0
       attitude: {type: surface_normal, surface: {type: sphere, centre: [0, 0, 7.0], radius: 1.5}, yaw: 0.6}
       press: 5.0
     # 36-41 s down the wall
     - type: waypoints
-      points: [{t: 5.0, position: [-1.96, 0.0, 5.0]}]
+      points: [{t: 5.0, position: [-1.697409791417, -0.98, 5.0]}]
       attitude: &wall_yawed {type: surface_normal, surface: {type: cylinder, centre: [0, 0, 0], axis: [0, 0, 1], radius: 1.5},
                              yaw: 0.6}
       press: 5.0
@@ -82,13 +83,18 @@ trajectory:
       press: 5.0
     # 42-46 s withdraw, levelling
     - type: waypoints
-      points: [{t: 4.0, position: [-4.0, 0.0, 5.0]}]
-      attitude: {type: interpolate, rpy: [0, 0, 0]}
+      points: [{t: 4.0, position: [-3.464101615138, -2.0, 5.0]}]
+      attitude: {type: interpolate, rpy: [0, 0, 0.5235987755982988]}
+# In contact, CVODE Adams (the default) takes 4.1 internal steps per tick, with 42193 error-test
+# failures over the flight. ARKODE's explicit Dormand-Prince, reset at every tick, takes 1.2. It is
+# 1.5 to 1.7 times faster here and closer to the RK4 reference (docs/flights.md).
+integrator:
+  method: arkode_erk
 world:
   meshes:
     - {file: ../meshes/water_tower.glb, name: tower}
 output:
-  log_rate: 100
+  log_rate: 50   # CSV rows and clearance samples (FCL against the tank's 3312 triangles)
 expect:
   # Must show 1 (issue 12): Psi over the whole flight, at every control tick
   max_psi: {max: 0.0035}
