@@ -23,6 +23,11 @@ trajectory:
     - {t: 8.0,  position: [1.14, 0.0, 1.0], rpy: [0.0, 0.0, 0.0]}   # 10 cm into it: the push
     - {t: 15.0, position: [1.14, 0.0, 1.0], rpy: [0.0, 0.0, 0.0]}
     - {t: 18.0, position: [0.8,  0.0, 1.0], rpy: [0.0, 0.0, 0.0]}   # released
+# In contact CVODE Adams needs 2.5 times the steps of free flight (56459 against 22246: error-test
+# failures at the stick-slip friction and the contact's stiffness); ARKODE's explicit RK takes
+# 1.2 per tick either way (README "Integrators and contact").
+integrator:
+  method: arkode_erk
 world:
   primitives:
     - {type: box, name: wall, position: [1.55, 0.0, 1.5], size: [0.1, 3.0, 3.0]}

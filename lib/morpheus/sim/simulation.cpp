@@ -384,6 +384,10 @@ nlohmann::json vehicleJson(const Scenario& s) {
   nlohmann::json arms = nlohmann::json::array();
   for (const auto& p : s.vehicle.arm_positions) arms.push_back(vec(p));
   v["arm_positions"] = arms;
+  const ServoParams& sv = s.vehicle.servo;
+  v["servo"] = {{"alpha_min", sv.alpha_min}, {"alpha_max", sv.alpha_max}, {"beta_min", sv.beta_min},
+                {"beta_max", sv.beta_max}, {"rate_max", sv.rate_max}};
+  v["rotor"] = {{"speed_min", s.vehicle.rotor.speed_min}, {"speed_max", s.vehicle.rotor.speed_max}};
   return v;
 }
 
