@@ -29,25 +29,20 @@ gtest_discover_tests(morpheus_tests DISCOVERY_TIMEOUT 60)
 
 # Heap-allocation check of the per-tick path (interposes malloc; not with sanitizers, which do too).
 if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
-  add_executable(morpheus_noalloc_tests test_no_alloc.cpp)
-  target_compile_options(morpheus_noalloc_tests PRIVATE ${MORPHEUS_WARNINGS})
-  target_link_libraries(morpheus_noalloc_tests PRIVATE morpheus GTest::gtest_main)
-  target_compile_definitions(morpheus_noalloc_tests PRIVATE MORPHEUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(morpheus_noalloc_tests DISCOVERY_TIMEOUT 60)
-  add_executable(morpheus_world_noalloc_tests test_world_noalloc.cpp)
-  target_compile_options(morpheus_world_noalloc_tests PRIVATE ${MORPHEUS_WARNINGS})
-  target_link_libraries(morpheus_world_noalloc_tests PRIVATE morpheus GTest::gtest_main)
-  gtest_discover_tests(morpheus_world_noalloc_tests DISCOVERY_TIMEOUT 60)
-  # Contact ticks (tests/test_contact.cpp with its malloc counter compiled in).
-  add_executable(morpheus_contact_noalloc_tests test_contact.cpp)
-  target_compile_options(morpheus_contact_noalloc_tests PRIVATE ${MORPHEUS_WARNINGS})
-  target_link_libraries(morpheus_contact_noalloc_tests PRIVATE morpheus GTest::gtest_main)
+  # Each executable links alloc_counter.cpp (malloc/calloc/realloc interposed and counted).
+  function(morpheus_noalloc_test name)
+    add_executable(${name} ${ARGN} alloc_counter.cpp)
+    target_compile_options(${name} PRIVATE ${MORPHEUS_WARNINGS})
+    target_link_libraries(${name} PRIVATE morpheus GTest::gtest_main)
+    target_compile_definitions(${name} PRIVATE MORPHEUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endfunction()
+  morpheus_noalloc_test(morpheus_noalloc_tests test_no_alloc.cpp)
+  morpheus_noalloc_test(morpheus_world_noalloc_tests test_world_noalloc.cpp)
+  # Contact ticks: tests/test_contact.cpp with its allocation checks compiled in.
+  morpheus_noalloc_test(morpheus_contact_noalloc_tests test_contact.cpp)
   target_compile_definitions(morpheus_contact_noalloc_tests PRIVATE MORPHEUS_COUNT_ALLOCATIONS)
-  gtest_discover_tests(morpheus_contact_noalloc_tests DISCOVERY_TIMEOUT 60)
-  add_executable(morpheus_traj_noalloc_tests test_trajectory_noalloc.cpp)
-  target_compile_options(morpheus_traj_noalloc_tests PRIVATE ${MORPHEUS_WARNINGS})
-  target_link_libraries(morpheus_traj_noalloc_tests PRIVATE morpheus GTest::gtest_main)
-  gtest_discover_tests(morpheus_traj_noalloc_tests DISCOVERY_TIMEOUT 60)
+  morpheus_noalloc_test(morpheus_traj_noalloc_tests test_trajectory_noalloc.cpp)
 endif()
 
 # The library's folders are layers: no include reaches up (tests/check_layers.py).

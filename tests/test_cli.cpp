@@ -28,6 +28,10 @@
 
 namespace fs = std::filesystem;
 
+#include "cli_util.hpp"
+
+using namespace morpheus::test;
+
 namespace {
 
 const std::string kExe = MORPHEUS_SIM_EXE;
@@ -36,75 +40,8 @@ const fs::path kMalformedDir = kSourceDir / "tests" / "malformed";
 const fs::path kScenarioDir = kSourceDir / "scenarios";
 const fs::path kHover = kScenarioDir / "open_loop_hover.yaml";
 
-// A fresh directory under /tmp, removed with everything in it at scope exit.
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = "/tmp/morpheus_cli_XXXXXX";
-    if (mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const fs::path& path() const { return path_; }
+CliResult runSim(const std::vector<std::string>& args, const TempDir& tmp) { return runCommand(kExe, args, tmp); }
 
- private:
-  fs::path path_;
-};
-
-std::string shellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) {
-    if (c == '\'') {
-      q += "'\\''";
-    } else {
-      q += c;
-    }
-  }
-  return q + "'";
-}
-
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct CliResult {
-  int code = -1;       // exit status, or -1 if the process did not exit normally
-  std::string output;  // stdout and stderr together
-};
-
-// Run morpheus-sim with `args`, capturing stdout+stderr in a file inside `tmp`.
-CliResult runSim(const std::vector<std::string>& args, const TempDir& tmp) {
-  const fs::path log = tmp.path() / "cli_output.txt";
-  std::string cmd = shellQuote(kExe);
-  for (const auto& a : args) cmd += " " + shellQuote(a);
-  cmd += " >" + shellQuote(log.string()) + " 2>&1 </dev/null";
-  const int status = std::system(cmd.c_str());
-  CliResult r;
-  if (status != -1 && WIFEXITED(status)) r.code = WEXITSTATUS(status);
-  r.output = readFile(log);
-  std::error_code ec;
-  fs::remove(log, ec);
-  return r;
-}
-
-bool contains(const std::string& haystack, const std::string& needle) {
-  return haystack.find(needle) != std::string::npos;
-}
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t\r\n");
-  return s.substr(b, e - b + 1);
-}
 
 std::vector<std::string> split(const std::string& s, const std::string& sep) {
   std::vector<std::string> parts;

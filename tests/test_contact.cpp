@@ -19,30 +19,7 @@
 
 #ifdef MORPHEUS_COUNT_ALLOCATIONS
 // malloc/calloc/realloc interposed for this executable (as in tests/test_no_alloc.cpp).
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-}
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-inline void countAllocation() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-extern "C" void* malloc(std::size_t n) {
-  countAllocation();
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(std::size_t n, std::size_t m) {
-  countAllocation();
-  return __libc_calloc(n, m);
-}
-extern "C" void* realloc(void* p, std::size_t n) {
-  countAllocation();
-  return __libc_realloc(p, n);
-}
+#include "alloc_counter.hpp"
 #endif
 
 using namespace morpheus;

@@ -31,6 +31,10 @@
 namespace fs = std::filesystem;
 using namespace morpheus;
 
+#include "cli_util.hpp"
+
+using namespace morpheus::test;
+
 namespace {
 
 const std::string kExe = MORPHEUS_SIM_EXE;
@@ -41,37 +45,6 @@ constexpr double kMaxPsi = 0.0035;                  // water tower, whole flight
 constexpr double kMinContactFraction = 0.95;        // water tower, contact phase
 constexpr double kMaxCamErr = 0.017453292519943295; // corkscrew: 1 degree, rad
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = "/tmp/morpheus_flights_XXXXXX";
-    if (mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
-std::string shellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 struct CliRun {
   int code = -1;

@@ -13,6 +13,10 @@
 
 namespace fs = std::filesystem;
 
+#include "cli_util.hpp"
+
+using namespace morpheus::test;
+
 namespace {
 
 const std::string kExe = MORPHEUS_SIM_EXE;
@@ -68,12 +72,6 @@ const Case kCases[] = {
      "no 'duration'", "9:17"},
 };
 
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 class TrajectoryCli : public ::testing::TestWithParam<Case> {};
 

@@ -28,6 +28,10 @@
 
 namespace fs = std::filesystem;
 
+#include "cli_util.hpp"
+
+using namespace morpheus::test;
+
 namespace {
 
 const std::string kExe = MORPHEUS_SIM_EXE;
@@ -35,62 +39,8 @@ const fs::path kSourceDir = MORPHEUS_SOURCE_DIR;
 const fs::path kCorpusDir = kSourceDir / "tests" / "malformed" / "world";
 const fs::path kScenarioDir = kSourceDir / "scenarios";
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = "/tmp/morpheus_world_cli_XXXXXX";
-    if (mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const fs::path& path() const { return path_; }
+CliResult runSim(const std::vector<std::string>& args, const TempDir& tmp) { return runCommand(kExe, args, tmp); }
 
- private:
-  fs::path path_;
-};
-
-std::string shellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct CliResult {
-  int code = -1;
-  std::string output;  // stdout and stderr
-};
-
-CliResult runSim(const std::vector<std::string>& args, const TempDir& tmp) {
-  const fs::path log = tmp.path() / "cli_output.txt";
-  std::string cmd = shellQuote(kExe);
-  for (const auto& a : args) cmd += " " + shellQuote(a);
-  cmd += " >" + shellQuote(log.string()) + " 2>&1 </dev/null";
-  const int status = std::system(cmd.c_str());
-  CliResult r;
-  if (status != -1 && WIFEXITED(status)) r.code = WEXITSTATUS(status);
-  r.output = readFile(log);
-  return r;
-}
-
-bool contains(const std::string& h, const std::string& n) { return h.find(n) != std::string::npos; }
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string::npos) return "";
-  return s.substr(b, s.find_last_not_of(" \t\r\n") - b + 1);
-}
 
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> parts;
