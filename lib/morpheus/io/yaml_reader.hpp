@@ -94,6 +94,9 @@ std::string vectorText(const double* v, int n);       // "[0, 0, -9.81]"
 
 // The spec of `path` in `table`; std::logic_error when absent (a programming error).
 const KeySpec& keySpec(const std::vector<KeySpec>& table, const std::string& path);
+// A table built on the fly would leave the returned reference dangling: only a table that
+// outlives the call (the static scenarioKeys() / vehicleKeys()) may be searched.
+const KeySpec& keySpec(std::vector<KeySpec>&& table, const std::string& path) = delete;
 // "[1e-9, 1000] s", "(0, 1e6] Hz", "any finite m" ...
 std::string rangeText(const KeySpec& spec, bool with_zero = true);  // with_zero: "0, or " first where 0 is accepted
 // The markdown table: | key | type | range, unit | default | meaning |.

@@ -16,7 +16,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const KeySpec& key(const std::string& path) { return keySpec(worldKeys(), path); }
+// scenarioKeys() is the static table (worldKeys() builds a temporary: a reference into it dangles).
+const KeySpec& key(const std::string& path) { return keySpec(scenarioKeys(), path); }
 
 Placement readPlacement(MapReader& r) {
   Placement p;
