@@ -38,7 +38,7 @@ SAN=(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-poin
 CXXFLAGS=(-std=c++17 -g -O1 "${SAN[@]}"
   -I"$ROOT/lib" -I/usr/include/eigen3
   -DMORPHEUS_VERSION=\"fuzz\" -DMORPHEUS_SOURCE_DIR=\""$ROOT"\")
-LIBS=(-lyaml-cpp -lsundials_cvode -lsundials_arkode -lsundials_nvecserial -lfmt)
+LIBS=(-lyaml-cpp -lsundials_cvode -lsundials_arkode -lsundials_nvecserial -lfmt -lassimp -lfcl -lccd -loctomap -loctomath)
 
 # ---- build -------------------------------------------------------------------------------
 # Library objects: instrumented for coverage (fuzzer-no-link) and the sanitizers; rebuilt when
