@@ -137,9 +137,8 @@ void Simulation::sampleContact() {
 
 void Simulation::sampleCamera() {
   if (!cameraOn()) return;
-  const Eigen::Quaterniond q(x_[idx::kQ], x_[idx::kQ + 1], x_[idx::kQ + 2], x_[idx::kQ + 3]);
-  cameraSample(scenario_.vehicle.camera, x_.segment<3>(idx::kP), q.normalized().toRotationMatrix(),
-               scenario_.camera_target.point_W, camera_);
+  cameraSample(scenario_.vehicle.camera, x_.segment<3>(idx::kP), rotationWB(x_), scenario_.camera_target.point_W,
+               camera_);
 }
 
 bool Simulation::sampleClearance() {
