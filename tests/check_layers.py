@@ -3,7 +3,8 @@
 
     io (YAML reading, CSV/JSON writing)  <  model (vehicle, dynamics, actuators)
     <  control (trajectory, controller, allocation), integrate (SUNDIALS, RK4), world (meshes, FCL)
-    <  scenario (loading a scenario)  <  sim (the run loop)
+    <  scenario (loading a scenario)  <  export (glTF replay export, manifest)
+    <  sim (the run loop)  <  batch (batches, sweeps, baselines, merging shards)
 
 Exits 1 naming every include that reaches up (or sideways between control and integrate), and
 every folder missing from the table, so that a new folder must be placed in a layer.
@@ -12,7 +13,7 @@ import pathlib
 import re
 import sys
 
-LAYER = {"io": 0, "model": 1, "control": 2, "integrate": 2, "world": 2, "scenario": 3, "sim": 4}
+LAYER = {"io": 0, "model": 1, "control": 2, "integrate": 2, "world": 2, "scenario": 3, "export": 4, "sim": 5, "batch": 6}
 ROOT = pathlib.Path(__file__).resolve().parent.parent / "lib" / "morpheus"
 INCLUDE = re.compile(r'#include\s+"morpheus/([a-z_]+)/[a-z_]+\.hpp"')
 

@@ -12,6 +12,10 @@ packages=(
   libcli11-dev libfmt-dev nlohmann-json3-dev
   clang clang-tidy libclang-rt-14-dev
   python3 python3-numpy python3-matplotlib
+  python3-dev pybind11-dev python3-pytest
+  libtinygltf-dev libxml2-utils
+  parallel slurm-wlm munge
+  chromium
 )
 missing=()
 for p in "${packages[@]}"; do
