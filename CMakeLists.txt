@@ -11,6 +11,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(MORPHEUS_BUILD_TESTS "Build the test suite" ON)
 option(MORPHEUS_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+option(MORPHEUS_BUILD_PYTHON "Build the Python module morpheus_sim (lib/python, pybind11)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -25,7 +26,12 @@ find_package(fcl REQUIRED)
 set(MORPHEUS_WARNINGS -Wall -Wextra -Wpedantic)
 
 add_subdirectory(lib)
+if(MORPHEUS_BUILD_PYTHON)
+  set_target_properties(morpheus PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the module
+  add_subdirectory(lib/python)  # build/python/morpheus_sim*.so (docs/python.md)
+endif()
 add_subdirectory(app)
+add_subdirectory(tools/examples)  # custom controllers through the stepping API (docs/python.md)
 
 if(MORPHEUS_BUILD_TESTS)
   enable_testing()

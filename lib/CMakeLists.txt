@@ -11,6 +11,7 @@ add_library(morpheus
   morpheus/scenario/trajectory_yaml.cpp
   morpheus/scenario/world_yaml.cpp
   morpheus/sim/simulation.cpp
+  morpheus/sim/run.cpp
   morpheus/sim/metrics.cpp
   morpheus/sim/summary_world.cpp
   morpheus/io/output.cpp

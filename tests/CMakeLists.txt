@@ -59,3 +59,16 @@ add_test(NAME PlotFigures COMMAND ${MORPHEUS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOUR
 # closed (or open only at its documented ends), consistently oriented and to size (docs/meshes.md).
 add_test(NAME MeshesReproducible
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/make_meshes.py --check)
+
+# Bring your own controller (docs/python.md): the C++ example holds the hover with its own PD law,
+# as a wrench through our allocator and as actuator commands.
+add_test(NAME ExamplePdHoverWrench COMMAND pd_hover ${PROJECT_SOURCE_DIR}/scenarios/hover.yaml)
+add_test(NAME ExamplePdHoverActuators COMMAND pd_hover ${PROJECT_SOURCE_DIR}/scenarios/hover.yaml "" actuators)
+
+# The Python module (lib/python; tests/python/test_*.py with Debian's pytest).
+if(MORPHEUS_BUILD_PYTHON)
+  add_test(NAME PythonModule
+           COMMAND ${MORPHEUS_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(PythonModule PROPERTIES LABELS "python"
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MORPHEUS_SIM=$<TARGET_FILE:morpheus-sim>;MORPHEUS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()

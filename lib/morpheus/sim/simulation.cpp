@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <optional>
+#include <stdexcept>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -16,6 +18,7 @@
 
 #include "morpheus/io/output.hpp"
 #include "morpheus/sim/metrics.hpp"
+#include "morpheus/sim/run.hpp"
 #include "morpheus/sim/summary_world.hpp"
 
 namespace morpheus {
@@ -56,9 +59,14 @@ Simulation::Simulation(const Scenario& s)
   }
 }
 
-void Simulation::closedLoopCommand() {
+void Simulation::closedLoopCommand(const WrenchCommand* wrench_B) {
   desired_ = scenario_.trajectory.at(time());
-  wrench_cmd_ = geometricControl(model_, scenario_.gains, x_, desired_, &errors_);
+  if (wrench_B) {
+    errors_ = trackingErrors(x_, desired_);
+    wrench_cmd_ = *wrench_B;
+  } else {
+    wrench_cmd_ = geometricControl(model_, scenario_.gains, x_, desired_, &errors_);
+  }
   Vector6 w;
   w << wrench_cmd_.f_B, wrench_cmd_.tau_B;
   alloc_ = allocator_->allocate(w, x_, have_command_ ? &cmd_ : nullptr, &seam_);
@@ -66,14 +74,18 @@ void Simulation::closedLoopCommand() {
   cmd_ = alloc_.cmd;
 }
 
-bool Simulation::prepareTick() {
+bool Simulation::prepareTick(const ExternalCommand& external) {
   // The command changes at (nearly) every tick in closed loop. Renormalising q_WB there is free
   // when the integrator restarts at such a tick anyway; when it keeps its history across them
   // (exact actuators), q_WB is renormalised only once it drifts (applyTick).
   const bool restarts_on_change = !integrator_.keepsHistoryAcrossInputChanges();
   if (allocator_) {
     renormalizeQuaternion(x_, restarts_on_change);  // before the controller reads q_WB
-    closedLoopCommand();
+    if (external.actuators) {
+      externalActuatorCommand(*external.actuators);
+    } else {
+      closedLoopCommand(external.wrench_B);
+    }
     const bool finite = wrench_cmd_.f_B.allFinite() && wrench_cmd_.tau_B.allFinite() && cmd_.alpha.allFinite() &&
                         cmd_.beta.allFinite() && cmd_.omega.allFinite();
     if (!finite || alloc_.residual > scenario_.limits.max_residual) {
@@ -86,7 +98,7 @@ bool Simulation::prepareTick() {
     applyTick(model_, cmd_, x_, false);  // q_WB is done above; ideal actuators snap to the command
     return true;
   }
-  const ActuatorCommand next = scenario_.schedule.at(time());
+  const ActuatorCommand next = external.actuators ? *external.actuators : scenario_.schedule.at(time());
   const bool changed = k_ == 0 || !sameCommand(next, cmd_);
   cmd_ = next;
   applyTick(model_, cmd_, x_, changed && restarts_on_change);
@@ -206,8 +218,6 @@ bool useWriterThread(const OutputConfig& output, long rows) {
 
 namespace {
 
-constexpr int kMaxColumns = 96;
-
 // The contact, clearance and camera columns (csvColumns), from the last sample* calls.
 int fillWorldColumns(const Simulation& sim, double* row, int n) {
   if (sim.toolOn()) {
@@ -230,6 +240,8 @@ int fillWorldColumns(const Simulation& sim, double* row, int n) {
   }
   return n;
 }
+
+}  // namespace
 
 int fillRow(const Simulation& sim, double* row) {
   const StateVector& x = sim.state();
@@ -276,6 +288,8 @@ int fillRow(const Simulation& sim, double* row) {
   return fillWorldColumns(sim, row, n);
 }
 
+namespace {
+
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 // The progress line on stderr: at most every 0.5 s, from 1 s of wall time on.
@@ -316,50 +330,6 @@ struct LoopOutcome {
 };
 
 int stopRequest(const RunOptions& opt) { return opt.stop_signal ? static_cast<int>(*opt.stop_signal) : 0; }
-
-// The ticks. A row is logged at every log sample and at the last tick the run reaches (the
-// duration's end, or where a stop request found it), once.
-LoopOutcome runTicks(const Scenario& s, const RunOptions& opt, Simulation& sim, CsvWriter* csv, Metrics& metrics,
-                     Progress& progress) {
-  const long n_ticks = s.numTicks();
-  const long every = s.ticksPerLog();
-  std::array<double, kMaxColumns> row{};
-  LoopOutcome out;
-  // A log sample: the clearance (FCL), the row; a collision that stops the run ends it here.
-  auto logRow = [&] {
-    if (sim.sampleClearance()) out.collided = true;
-    metrics.updateLog(sim);
-    if (!csv) return;
-    fillRow(sim, row.data());
-    csv->row(row.data());
-  };
-  for (long k = 0;; ++k) {
-    if (!sim.prepareTick()) {
-      out.failed = true;
-      break;
-    }
-    sim.sampleContact();
-    sim.sampleCamera();
-    metrics.updateTick(sim);
-    out.stopped_by = stopRequest(opt);
-    const bool last = k == n_ticks || out.stopped_by != 0;
-    if (k % every == 0 || last) logRow();
-    if (last || out.collided) break;
-    if (!sim.integrateTick()) {
-      if (!sim.integrator().stopped()) {
-        out.failed = true;
-        break;
-      }
-      // Stopped inside the tick: the state is still tick k's, which gets its row.
-      out.stopped_by = stopRequest(opt);
-      if (k % every != 0) logRow();
-      break;
-    }
-    metrics.updateState(sim.time(), sim.state());
-    progress.update(k, sim);
-  }
-  return out;
-}
 
 std::string failureMessage(const Simulation& sim) {
   const StateVector& x = sim.state();
@@ -447,27 +417,125 @@ class StopSignalsBlocked {
 
 }  // namespace
 
-RunResult runScenario(const Scenario& s, const RunOptions& opt) {
+// The state of a run between ticks (sim/run.hpp). runScenario() is a Run stepped with the
+// scenario's own command; a caller's controller steps the same code.
+struct Run::Impl {
   using Clock = std::chrono::steady_clock;
-  const auto wall0 = Clock::now();
-  // From here on, whatever fails, no earlier run's file remains to pose as this run's.
-  removeRunFiles(opt.out_dir);
-  RunResult result;
-  Simulation sim(s);
-  sim.setStopFlag(opt.stop_signal);
+  Impl(const Scenario& scenario, const RunOptions& options);
+  bool tick(const ExternalCommand& external);
+  void logRow();
+  void finishEarly();
+  RunResult finish();
 
-  std::unique_ptr<CsvWriter> csv;
-  const long n_ticks = s.numTicks(), every = s.ticksPerLog();
-  const long rows = n_ticks / every + 1 + (n_ticks % every != 0 ? 1 : 0);  // the samples and the final tick
-  const bool writer_thread = s.output.csv && useWriterThread(s.output, rows);
-  if (s.output.csv) csv = std::make_unique<CsvWriter>(opt.out_dir + "/trajectory.csv", csvColumns(s), writer_thread);
-  Metrics metrics(s);
-  metrics.updateState(sim.time(), sim.state());
-  LoopOutcome outcome;
-  {
-    Progress progress(s, opt.progress, wall0);
-    outcome = runTicks(s, opt, sim, csv.get(), metrics, progress);
+  static Clock::time_point start(const RunOptions& o) {
+    const auto now = Clock::now();
+    // From here on, whatever fails, no earlier run's file remains to pose as this run's.
+    if (!o.out_dir.empty()) removeRunFiles(o.out_dir);
+    return now;
   }
+  const Scenario& s;
+  RunOptions opt;
+  Clock::time_point wall0;
+  Simulation sim;
+  long n_ticks, every;
+  bool writer_thread;
+  std::unique_ptr<CsvWriter> csv;
+  Metrics metrics;
+  std::optional<Progress> progress;
+  LoopOutcome out;
+  bool ended = false, finished = false, by_caller = false;
+  std::array<double, kMaxCsvColumns> row{};
+};
+
+Run::Impl::Impl(const Scenario& scenario, const RunOptions& options)
+    : s(scenario), opt(options), wall0(start(options)), sim(scenario), n_ticks(s.numTicks()), every(s.ticksPerLog()),
+      writer_thread(false), metrics(scenario) {
+  sim.setStopFlag(opt.stop_signal);
+  const long rows = n_ticks / every + 1 + (n_ticks % every != 0 ? 1 : 0);  // the samples and the final tick
+  if (s.output.csv && !opt.out_dir.empty()) {
+    writer_thread = useWriterThread(s.output, rows);
+    csv = std::make_unique<CsvWriter>(opt.out_dir + "/trajectory.csv", csvColumns(s), writer_thread);
+  }
+  if (opt.rows) opt.rows->reserve(opt.rows->size() + static_cast<std::size_t>(rows) * csvColumns(s).size());
+  metrics.updateState(sim.time(), sim.state());
+  progress.emplace(s, opt.progress, wall0);
+}
+
+// A log sample: the clearance (FCL), the row; a collision that stops the run ends it here.
+void Run::Impl::logRow() {
+  if (sim.sampleClearance()) out.collided = true;
+  metrics.updateLog(sim);
+  if (!csv && !opt.rows) return;
+  const int n = fillRow(sim, row.data());
+  if (csv) csv->row(row.data());
+  if (opt.rows) opt.rows->insert(opt.rows->end(), row.begin(), row.begin() + n);
+}
+
+// Tick k. A row is logged at every log sample and at the last tick the run reaches (the
+// duration's end, or where a stop request found it), once. False once the run has ended.
+bool Run::Impl::tick(const ExternalCommand& external) {
+  if (ended) return false;
+  ended = true;  // until the tick completes
+  const long k = sim.tick();
+  if (!sim.prepareTick(external)) {
+    out.failed = true;
+    return false;
+  }
+  sim.sampleContact();
+  sim.sampleCamera();
+  metrics.updateTick(sim);
+  out.stopped_by = stopRequest(opt);
+  const bool last = k == n_ticks || out.stopped_by != 0;
+  if (k % every == 0 || last) logRow();
+  if (last || out.collided) return false;
+  if (!sim.integrateTick()) {
+    if (!sim.integrator().stopped()) {
+      out.failed = true;
+      return false;
+    }
+    // Stopped inside the tick: the state is still tick k's, which gets its row.
+    out.stopped_by = stopRequest(opt);
+    if (k % every != 0) logRow();
+    return false;
+  }
+  metrics.updateState(sim.time(), sim.state());
+  progress->update(k, sim);
+  ended = false;
+  return true;
+}
+
+// The caller ends the run before its last tick: the state reached gets its row (with the
+// command last applied; contact and camera sampled at this state).
+void Run::Impl::finishEarly() {
+  by_caller = true;
+  sim.sampleContact();
+  sim.sampleCamera();
+  logRow();
+  ended = true;
+}
+
+Run::Run(const Scenario& scenario, const RunOptions& options) : impl_(std::make_unique<Impl>(scenario, options)) {}
+Run::~Run() = default;
+bool Run::step() { return stepWith({}); }
+bool Run::stepWith(const ExternalCommand& external) {
+  if (impl_->finished) throw std::logic_error("Run::step after finish()");
+  return impl_->tick(external);
+}
+bool Run::done() const { return impl_->ended; }
+const Simulation& Run::simulation() const { return impl_->sim; }
+const Scenario& Run::scenario() const { return impl_->s; }
+
+RunResult Run::finish() {
+  if (impl_->finished) throw std::logic_error("Run::finish called twice");
+  if (!impl_->ended) impl_->finishEarly();
+  impl_->finished = true;
+  return impl_->finish();
+}
+
+RunResult Run::Impl::finish() {
+  RunResult result;
+  const LoopOutcome& outcome = out;
+  progress.reset();
   if (csv) csv->close();  // inside the timed part: a writer thread may still be formatting
   result.wall_time = std::chrono::duration<double>(Clock::now() - wall0).count();
   result.real_time_factor = result.wall_time > 0 ? sim.time() / result.wall_time : 0.0;
@@ -479,8 +547,12 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   j["scenario_file"] = s.file;
   j["seed"] = s.seed;
   j["version"] = MORPHEUS_VERSION;
-  j["status"] = outcome.failed ? "failed" : outcome.stopped_by ? "interrupted" : outcome.collided ? "collision" : "ok";
-  j["partial"] = outcome.failed || outcome.stopped_by != 0 || outcome.collided;
+  j["status"] = outcome.failed ? "failed" : outcome.stopped_by || by_caller ? "interrupted" : outcome.collided ? "collision" : "ok";
+  j["partial"] = outcome.failed || outcome.stopped_by != 0 || outcome.collided || by_caller;
+  if (by_caller) {
+    result.message = fmt::format("finished by the caller at t = {} s; outputs marked partial", sim.time());
+    j["finished_by_caller"] = true;
+  }
   if (outcome.failed) {
     result.exit_code = 3;
     result.message = failureMessage(sim);
@@ -515,17 +587,26 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   addControllerJson(s, sim, j);
   addWorldJson(s, sim, metrics, j);
   j["metrics"] = metrics.values(sim, 0);
-  const bool completed = !outcome.failed && !outcome.stopped_by && !outcome.collided;
+  const bool completed = !outcome.failed && !outcome.stopped_by && !outcome.collided && !by_caller;
   j["expectations"] = checkExpectations(s, sim, metrics, completed, result);
   if (completed && result.exit_code == 1) j["status"] = "expectation_failed";
 
   // Text that is not UTF-8 (a file name, say) is written with U+FFFD in its place, never thrown.
+  result.summary = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  if (opt.out_dir.empty()) return result;
   const std::string summary = opt.out_dir + "/summary.json";
-  writePartialFile(summary, j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  writePartialFile(summary, result.summary);
   const StopSignalsBlocked blocked;
   if (csv) csv->commit();
   commitFile(summary);
   return result;
+}
+
+RunResult runScenario(const Scenario& s, const RunOptions& opt) {
+  Run run(s, opt);
+  while (run.step()) {
+  }
+  return run.finish();
 }
 
 }  // namespace morpheus

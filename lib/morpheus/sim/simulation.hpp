@@ -28,6 +28,15 @@ struct CollisionRecord {
   Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  // m, the vehicle's position then
 };
 
+// A command for one tick from the caller's own controller (sim/run.hpp), instead of the
+// scenario's controller or schedule: actuator commands (through the actuator models, as a
+// schedule's), or a desired body wrench (B, about the centre of mass) that goes through the
+// allocator (geometric scenarios only). Neither: the scenario's own command.
+struct ExternalCommand {
+  const ActuatorCommand* actuators = nullptr;
+  const WrenchCommand* wrench_B = nullptr;
+};
+
 // Tick-by-tick simulation of a scenario, for the run loop and for tests.
 //   prepareTick(): command for tick k takes effect (ideal actuators snap to it; q renormalised).
 //                  Open loop: the schedule's command. Geometric: trajectory -> controller ->
@@ -40,7 +49,10 @@ class Simulation {
   // Both return false on a numerical failure; failure() and failureCheck() then say which check
   // fired: "integrator" (CVODE error), "non_finite" (state), "divergence" (limits), "allocation"
   // (non-finite wrench or command, or limits.max_residual exceeded).
-  bool prepareTick();
+  // With an ExternalCommand the command for tick k is the caller's (closed loop: desired() and
+  // errors() still follow the scenario's trajectory; with actuator commands wrenchCommand() is zero
+  // and allocation() holds only the command).
+  bool prepareTick(const ExternalCommand& external = {});
   bool integrateTick();
 
   long tick() const { return k_; }
@@ -108,7 +120,8 @@ class Simulation {
   AllocationResult alloc_;
   SeamState seam_;
   bool have_command_ = false;
-  void closedLoopCommand();
+  void closedLoopCommand(const WrenchCommand* wrench_B = nullptr);
+  void externalActuatorCommand(const ActuatorCommand& cmd);  // sim/run.cpp
   // The world, and what the last sample* calls found.
   std::unique_ptr<World> world_;
   ContactSample contact_;
@@ -126,7 +139,10 @@ StateVector initialState(const Scenario& s);
 inline constexpr int kStopSignals[] = {SIGHUP, SIGINT, SIGQUIT, SIGTERM};
 
 struct RunOptions {
-  std::string out_dir;    // resolved output directory
+  std::string out_dir;    // resolved output directory; empty: no files are written
+  // Also record every logged row here (csvColumns() values, row after row), whether or not a
+  // CSV is written.
+  std::vector<double>* rows = nullptr;
   bool progress = false;  // progress line on stderr
   // Set asynchronously (a signal handler) to the number of the signal that stops the run, also
   // inside a tick: outputs are flushed and marked partial.
@@ -143,6 +159,7 @@ struct RunResult {
   double wall_time = 0.0;  // s
   double real_time_factor = 0.0;
   IntegratorStats stats;
+  std::string summary;     // summary.json's text (also when no files are written)
 };
 
 // Run a loaded scenario and write trajectory.csv and summary.json into options.out_dir (which
@@ -154,6 +171,10 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options);
 
 // The CSV columns written for a scenario (header order).
 std::vector<std::string> csvColumns(const Scenario& scenario);
+// A CSV row (csvColumns() order) of the simulation's current tick into row (kMaxCsvColumns
+// entries); returns the number of columns.
+constexpr int kMaxCsvColumns = 96;
+int fillRow(const Simulation& sim, double* row);
 
 // Whether a run that logs `rows` CSV rows formats them on a writer thread: output.writer_thread,
 // with auto resolved to "at least kAutoWriterThreadRows rows, and the process may run on two or
