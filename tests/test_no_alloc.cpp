@@ -14,6 +14,7 @@
 
 #include "morpheus/io/output.hpp"
 #include "morpheus/scenario/scenario.hpp"
+#include "morpheus/sim/run.hpp"
 #include "morpheus/sim/simulation.hpp"
 
 #include "alloc_counter.hpp"
@@ -199,4 +200,30 @@ TEST(NoAllocation, WorldContactAndCameraTicks) {
   WorldSeen seen;
   EXPECT_EQ(worldAllocationsPerRun(c, 4000, 4000, seen), 0);
   EXPECT_GT(seen.collision_samples, 0) << "no collision in the counted ticks (test vacuous)";
+}
+
+// The stepping API (sim/run.hpp): a tick of Run::step with the scenario's command, with a
+// caller's wrench (allocated) and with a caller's actuator commands, rows recorded in memory
+// (reserved for the whole run at the start), allocates nothing.
+TEST(NoAllocation, StepperTicks) {
+  const Scenario s = loadScenario(kScenarios + "hover.yaml", {"duration=3", "output.log_rate=1000"});
+  std::vector<double> rows;
+  RunOptions opt;
+  opt.rows = &rows;
+  Run run(s, opt);
+  WrenchCommand w;
+  w.f_B.z() = s.vehicle.mass * 9.81;
+  for (int k = 0; k < 100; ++k) run.step();
+  const ActuatorCommand cmd = run.simulation().command();
+  auto count = [&](auto&& step) {
+    g_allocations = 0;
+    g_counting = true;
+    for (int k = 0; k < 500; ++k) step();
+    g_counting = false;
+    return g_allocations.load();
+  };
+  EXPECT_EQ(count([&] { EXPECT_TRUE(run.step()); }), 0) << "own controller";
+  EXPECT_EQ(count([&] { EXPECT_TRUE(run.step(w)); }), 0) << "wrench";
+  EXPECT_EQ(count([&] { EXPECT_TRUE(run.step(cmd)); }), 0) << "actuators";
+  EXPECT_EQ(rows.size(), 1600 * csvColumns(s).size());  // ticks 0..1599, a row each
 }

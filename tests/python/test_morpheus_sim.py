@@ -49,9 +49,9 @@ def test_run_equals_cli_bit_for_bit(name, cli, source_dir, tmp_path):
 def test_run_with_out_writes_the_cli_files(cli, source_dir, tmp_path):
     path = os.path.join(source_dir, "scenarios", "flip.yaml")
     sets = ["duration=2", "output.log_rate=1000"]
-    run_cli(cli, path, tmp_path / "cli", sets)
+    code, _, _, _ = run_cli(cli, path, tmp_path / "cli", sets)
     r = morpheus_sim.run(path, set={"duration": 2, "output.log_rate": 1000}, out=tmp_path / "py")
-    assert r.out == str(tmp_path / "py") and r.exit_code == 0
+    assert r.out == str(tmp_path / "py") and r.exit_code == code == 1  # the flip's expectations need 10 s
     assert (tmp_path / "py" / "trajectory.csv").read_bytes() == (tmp_path / "cli" / "trajectory.csv").read_bytes()
     a = json.loads((tmp_path / "py" / "summary.json").read_text())
     b = json.loads((tmp_path / "cli" / "summary.json").read_text())
@@ -112,15 +112,21 @@ def test_python_controller_reproduces_the_cli_flip(cli, source_dir, tmp_path):
     assert r.summary["metrics"]["final_psi"] < 1e-6
 
 
-def test_actuator_steps_hold_the_open_loop_hover(cli, source_dir, tmp_path):
-    """The schedule's own commands given as actuators: the same run as the CLI, bit for bit."""
+def test_actuator_steps_are_the_schedules_run(cli, source_dir, tmp_path):
+    """The open-loop schedule's own commands (read from a second simulator stepping the schedule)
+    given as actuator commands: the CLI's run bit for bit (the gimbal sweep changes them)."""
     path = os.path.join(source_dir, "scenarios", "open_loop_hover.yaml")
-    _, traj, header, _ = run_cli(cli, path, tmp_path, ["duration=1"])
-    sim = morpheus_sim.Simulator(path, set={"duration": 1})
-    sim.step()  # tick 0: the schedule's command
-    cmd = sim.command
+    _, traj, header, _ = run_cli(cli, path, tmp_path, ["duration=3"])
+    own = morpheus_sim.Simulator(path, set={"duration": 3})
+    sim = morpheus_sim.Simulator(path, set={"duration": 3})
+    changes, last = 0, None
     while not sim.done:
+        own.step()
+        cmd = own.command
+        changes += last is not None and not np.array_equal(cmd["alpha"], last["alpha"])
+        last = cmd
         sim.step(actuators=cmd)
+    assert changes > 0  # the commands do change
     r = sim.finish()
     for c in header:
         assert same_bits(r.trajectory[c], traj[c]), c
