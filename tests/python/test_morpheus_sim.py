@@ -19,8 +19,8 @@ def scenarios(source_dir):
 
 SOURCE = os.environ.get("MORPHEUS_SOURCE_DIR", "")
 SCENARIOS = sorted(os.path.basename(p) for p in glob.glob(os.path.join(SOURCE, "scenarios", "*.yaml")))
-# Shortened on both sides so that the suite stays within a minute on two cores (docs/python.md);
-# the others run whole.
+# Scenarios to shorten (on both sides) if the suite grows too slow: none, every scenario runs
+# whole (the three paper flights included; about 40 s for all of them on the 2-core VM).
 SHORTEN = {}
 
 
@@ -97,7 +97,10 @@ def test_python_controller_reproduces_the_cli_flip(cli, source_dir, tmp_path):
     The loop is exponentially stable (kp, kv, kR, kw), so such changes do not grow beyond the
     transient's gain. Tolerance: 1e-6 in position (m), attitude (quaternion), velocity and rate:
     10^4 x the local error target, room for the 178-degree transient's amplification, and still
-    far below any controller change (a 1 % gain change moves the flip's trajectory by > 1e-3).
+    far below any controller change (a 1 % change of kR in the port moves the flip by 0.1 rad/s in
+    w_x and 1e-2 m in p_y: checked when this test was written). Measured on the development VM:
+    the two runs are identical to the bit (numpy evaluates these small products in Eigen's order);
+    the tolerance stays, as a different compiler or BLAS may reorder a sum.
     """
     path = os.path.join(source_dir, "scenarios", "flip.yaml")
     code, traj, header, err = run_cli(cli, path, tmp_path)
