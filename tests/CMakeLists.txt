@@ -71,4 +71,9 @@ if(MORPHEUS_BUILD_PYTHON)
            COMMAND ${MORPHEUS_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(PythonModule PROPERTIES LABELS "python"
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MORPHEUS_SIM=$<TARGET_FILE:morpheus-sim>;MORPHEUS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  # The README's sweep example, small: 4 runs of 1 s, the figure into the build tree.
+  add_test(NAME ExampleSweepGain
+           COMMAND ${MORPHEUS_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tools/examples/sweep_gain.py --runs 4 --duration 1
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/sweep_gain_example.png)
+  set_tests_properties(ExampleSweepGain PROPERTIES LABELS "python" ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
 endif()
