@@ -61,9 +61,12 @@ add_test(NAME MeshesReproducible
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/make_meshes.py --check)
 
 # Bring your own controller (docs/python.md): the C++ example holds the hover with its own PD law,
-# as a wrench through our allocator and as actuator commands.
-add_test(NAME ExamplePdHoverWrench COMMAND pd_hover ${PROJECT_SOURCE_DIR}/scenarios/hover.yaml)
-add_test(NAME ExamplePdHoverActuators COMMAND pd_hover ${PROJECT_SOURCE_DIR}/scenarios/hover.yaml "" actuators)
+# as a wrench through our allocator (from 0.5 m off and rolled 0.3 rad) and as rotor speeds (from
+# 0.3 m below the setpoint): each must end within 1 cm of it.
+add_test(NAME ExamplePdHoverWrench COMMAND pd_hover ${PROJECT_SOURCE_DIR}/scenarios/hover.yaml "" wrench
+         "initial_state.position=[0.3,-0.3,0.7]" "initial_state.rpy=[0.3,0,0]")
+add_test(NAME ExamplePdHoverActuators COMMAND pd_hover ${PROJECT_SOURCE_DIR}/scenarios/hover.yaml "" actuators
+         "initial_state.position=[0,0,0.7]")
 
 # The Python module (lib/python; tests/python/test_*.py with Debian's pytest).
 if(MORPHEUS_BUILD_PYTHON)

@@ -2,8 +2,9 @@
 // steps a scenario through the stepping API (morpheus/sim/run.hpp); the plant, actuators, world,
 // metrics and outputs are the CLI's.
 //
-//   pd_hover SCENARIO.yaml [OUT_DIR] [wrench|actuators]
+//   pd_hover SCENARIO.yaml [OUT_DIR] [wrench|actuators] [PATH=VALUE]...
 //
+// OUT_DIR "" writes nothing; PATH=VALUE as the CLI's --set (e.g. initial_state.position=[0.3,0,0.6]).
 // wrench (default): the controller's desired body wrench goes through our allocator.
 // actuators: the controller tilts no gimbal and sets the four arms' rotor speeds from its thrust
 // (a vertical-axis hover only: alpha = beta = 0, equal speeds; attitude is left to the scenario's
@@ -11,12 +12,15 @@
 //
 // The PD law (W): F_W = m (kp (p_d - p) - kd v - g_W), small-angle attitude torque
 // tau_B = -kR e_R - kw w_B with e_R the vector part of q_WB (w > 0). Exit 0 when the final
-// position error is below 1 cm after the scenario's duration, 1 otherwise; 2 on bad input.
+// position error from the scenario's first setpoint is below 1 cm after the scenario's duration,
+// 1 otherwise; 2 on bad input.
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <vector>
 
 #include "morpheus/io/yaml_reader.hpp"
 #include "morpheus/scenario/scenario.hpp"
@@ -59,10 +63,11 @@ morpheus::ActuatorCommand pdActuators(const morpheus::Model& m, const PdGains& k
 
 int runExample(int argc, char** argv) {
   if (argc < 2) {
-    std::fputs("usage: pd_hover SCENARIO.yaml [OUT_DIR] [wrench|actuators]\n", stderr);
+    std::fputs("usage: pd_hover SCENARIO.yaml [OUT_DIR] [wrench|actuators] [PATH=VALUE]...\n", stderr);
     return 2;
   }
-  const morpheus::Scenario s = morpheus::loadScenario(argv[1]);
+  const std::vector<std::string> sets(argv + std::min(argc, 4), argv + argc);
+  const morpheus::Scenario s = morpheus::loadScenario(argv[1], sets);
   morpheus::RunOptions opt;
   if (argc > 2) opt.out_dir = argv[2];
   const bool actuators = argc > 3 && std::string(argv[3]) == "actuators";
@@ -80,8 +85,8 @@ int runExample(int argc, char** argv) {
   }
   const morpheus::RunResult r = run.finish();
   const double e_p = (run.simulation().state().segment<3>(idx::kP) - p_d_W).norm();
-  std::printf("%s: PD hover (%s) t = %g s, |e_p| = %.3e m, exit code %d%s%s\n", s.name.c_str(),
-              actuators ? "actuators" : "wrench", run.simulation().time(), e_p, r.exit_code,
+  std::printf("%s: PD hover (%s) from |e_p| = %.3f m: t = %g s, |e_p| = %.3e m, exit code %d%s%s\n", s.name.c_str(),
+              actuators ? "actuators" : "wrench", (s.initial.p_W - p_d_W).norm(), run.simulation().time(), e_p, r.exit_code,
               r.message.empty() ? "" : ": ", r.message.c_str());
   return r.exit_code == 3 ? 3 : e_p < 0.01 ? 0 : 1;
 }
