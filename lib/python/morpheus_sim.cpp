@@ -53,7 +53,7 @@ std::vector<std::string> setStrings(const py::object& set) {
 // The output directory as the CLI makes it (created if missing), or "" for none.
 std::string outDir(const py::object& out) {
   if (out.is_none()) return "";
-  const std::string dir = py::str(out).cast<std::string>();
+  std::string dir = py::str(out).cast<std::string>();
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir)) {
@@ -330,7 +330,8 @@ PYBIND11_MODULE(morpheus_sim, m) {
   m.doc() = "morpheus-sim from Python: run scenarios, step them with your own controller (docs/python.md).";
   static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
   static py::exception<OutputError> output_error(m, "OutputError", PyExc_OSError);
-  py::register_exception_translator([](std::exception_ptr p) {
+  // pybind11 takes a void (*)(std::exception_ptr): by value.
+  py::register_exception_translator([](std::exception_ptr p) {  // NOLINT(performance-unnecessary-value-param)
     try {
       if (p) std::rethrow_exception(p);
     } catch (const InputError& e) {
