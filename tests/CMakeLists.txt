@@ -59,3 +59,24 @@ add_test(NAME PlotFigures COMMAND ${MORPHEUS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOUR
 # closed (or open only at its documented ends), consistently oriented and to size (docs/meshes.md).
 add_test(NAME MeshesReproducible
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/make_meshes.py --check)
+
+# Bring your own controller (docs/python.md): the C++ example holds the hover with its own PD law,
+# as a wrench through our allocator (from 0.5 m off and rolled 0.3 rad) and as rotor speeds (from
+# 0.3 m below the setpoint): each must end within 1 cm of it.
+add_test(NAME ExamplePdHoverWrench COMMAND pd_hover ${PROJECT_SOURCE_DIR}/scenarios/hover.yaml "" wrench
+         "initial_state.position=[0.3,-0.3,0.7]" "initial_state.rpy=[0.3,0,0]")
+add_test(NAME ExamplePdHoverActuators COMMAND pd_hover ${PROJECT_SOURCE_DIR}/scenarios/hover.yaml "" actuators
+         "initial_state.position=[0,0,0.7]")
+
+# The Python module (lib/python; tests/python/test_*.py with Debian's pytest).
+if(MORPHEUS_BUILD_PYTHON)
+  add_test(NAME PythonModule
+           COMMAND ${MORPHEUS_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(PythonModule PROPERTIES LABELS "python"
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MORPHEUS_SIM=$<TARGET_FILE:morpheus-sim>;MORPHEUS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  # The README's sweep example, small: 4 runs of 1 s, the figure into the build tree.
+  add_test(NAME ExampleSweepGain
+           COMMAND ${MORPHEUS_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tools/examples/sweep_gain.py --runs 4 --duration 1
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/sweep_gain_example.png)
+  set_tests_properties(ExampleSweepGain PROPERTIES LABELS "python" ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
+endif()
