@@ -5,7 +5,12 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <csignal>
+#include <map>
+#include <memory>
+#include <optional>
 #include <cstdio>
 #include <filesystem>
 #include <fmt/format.h>
@@ -13,6 +18,9 @@
 #include <string>
 #include <vector>
 
+#include "morpheus/batch/batch.hpp"
+#include "morpheus/batch/batch_io.hpp"
+#include "morpheus/batch/batch_report.hpp"
 #include "morpheus/io/output.hpp"
 #include "morpheus/scenario/scenario.hpp"
 #include "morpheus/sim/simulation.hpp"
@@ -129,9 +137,9 @@ int validateCommand(int argc, char** argv) {
 // when the program started stays ignored (nohup; background jobs of a shell without job
 // control). SA_RESTART: a write interrupted by a signal resumes instead of failing. SIGPIPE is
 // ignored: a closed stderr pipe must not kill the run before its outputs are written.
-void installStopHandlers() {
+void installStopHandlers(void (*handler)(int) = onStopSignal) {
   struct sigaction sa {};
-  sa.sa_handler = onStopSignal;
+  sa.sa_handler = handler;
   sa.sa_flags = SA_RESTART;
   sigemptyset(&sa.sa_mask);
   for (int sig : kStopSignals) sigaddset(&sa.sa_mask, sig);
@@ -163,6 +171,9 @@ int runCommand(int argc, char** argv) {
                "  morpheus-sim SCENARIO.yaml [--out DIR] [--set PATH=VALUE]... [--quiet]\n"
                "  morpheus-sim validate SCENARIO.yaml [--set PATH=VALUE]...\n"
                "  morpheus-sim schema   (every scenario and vehicle key: type, range, default, meaning)\n"
+               "  morpheus-sim batch PATH... [--jobs N] [--shard K/N] [--out DIR] [--set PATH=VALUE]... [--junit FILE]\n"
+               "                     [--baseline FILE] [--write-baseline FILE] [--tolerance METRIC=ABS,REL]... [--quiet]\n"
+               "  morpheus-sim merge DIR... [--out DIR] [--junit FILE]\n"
                "Options may come before or after the scenario."};
   app.name("morpheus-sim");
   app.footer(kExitCodesHelp);
@@ -210,6 +221,282 @@ int runCommand(int argc, char** argv) {
   }
 }
 
+// ---- batch and merge (README "Batch runs and sweeps", docs/batch.md) ----------------------
+
+volatile std::sig_atomic_t g_batch_signal = 0;
+volatile std::sig_atomic_t g_batch_signals = 0;
+// The first stop signal is forwarded to the running runs (which stop cleanly) and no new run
+// starts; a second one kills the runs at once. The batch then writes its summary either way.
+extern "C" void onBatchSignal(int sig) {
+  if (g_batch_signal == 0) g_batch_signal = sig;
+  g_batch_signals = g_batch_signals + 1;
+}
+
+const char* const kBatchExitHelp =
+    "Exit codes (the first that applies): 2 bad input (every error is listed; nothing is run or written), 128+N\n"
+    "stopped by signal N (summary written, unstarted runs `not_run`), 3 a run failed numerically, crashed or could\n"
+    "not run, 1 an expectation failed, a run collided or the batch drifted from --baseline, 0 otherwise. With\n"
+    "--baseline, a run that fails exactly as the baseline records (same status and exit code) is not counted.";
+
+// "K/N" with 0 <= K < N.
+bool parseShard(const std::string& text, long& k, long& n) {
+  const std::size_t slash = text.find('/');
+  if (slash == std::string::npos || slash == 0 || slash + 1 == text.size()) return false;
+  const std::string a = text.substr(0, slash), b = text.substr(slash + 1);
+  if (a.find_first_not_of("0123456789") != std::string::npos || b.find_first_not_of("0123456789") != std::string::npos ||
+      a.size() > 9 || b.size() > 9) {
+    return false;
+  }
+  k = std::stol(a);
+  n = std::stol(b);
+  return n >= 1 && k < n;
+}
+
+std::string clockText(double s) {
+  const long t = std::lround(s);
+  return t >= 3600 ? fmt::format("{}:{:02}:{:02}", t / 3600, t / 60 % 60, t % 60) : fmt::format("{:02}:{:02}", t / 60, t % 60);
+}
+
+// The progress line (a terminal only): done/total, failures, elapsed, estimate.
+struct BatchProgress {
+  bool on = false;
+  long total = 0, done = 0, failed = 0;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
+  void clear() const {
+    if (on) std::fputs("\r\033[K", stderr);
+  }
+  void draw() const {
+    if (!on) return;
+    const double e = elapsed();
+    const std::string eta = done > 0 ? clockText(e / static_cast<double>(done) * static_cast<double>(total - done)) : "--:--";
+    std::fprintf(stderr, "\r\033[K[%ld/%ld] %ld failed, %s elapsed, about %s to go", done, total, failed, clockText(e).c_str(),
+                 eta.c_str());
+    std::fflush(stderr);
+  }
+};
+
+void writeFileOrThrow(const std::string& path, const std::string& text) {
+  writePartialFile(path, text);
+  commitFile(path);
+}
+
+// The output directory, created and claimed (DirectoryLock); the previous summary removed.
+bool claimBatchDir(const std::string& dir, std::unique_ptr<DirectoryLock>& lock) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) {
+    printError(fmt::format("{}: cannot create the output directory ({})", dir, ec ? ec.message() : "not a directory"));
+    return false;
+  }
+  try {
+    lock = std::make_unique<DirectoryLock>(dir);
+  } catch (const OutputError& e) {
+    printError(e.what());
+    return false;
+  }
+  for (const char* f : {"batch.csv", "batch.json", "batch.csv.partial", "batch.json.partial"}) ::unlink((dir + "/" + f).c_str());
+  return true;
+}
+
+struct BatchArgs {
+  std::vector<std::string> paths, sets, tolerances;
+  std::string out = "out/batch", shard, junit, baseline, write_baseline;
+  int jobs = 0;
+  bool quiet = false;
+  long shard_k = 0, shard_n = 1;
+};
+
+// Baseline comparison: prints each drift; the runs that fail as the baseline records.
+BaselineComparison checkBaseline(const BatchArgs& a, const Baseline& base, const BatchSummary& b, const BatchPlan& plan,
+                                 const std::map<std::string, Tolerance>& overrides) {
+  std::vector<std::string> labels;
+  for (const BatchRun& r : plan.runs) labels.push_back(r.label());
+  BaselineComparison cmp = compareBaseline(base, b.runs, labels, overrides);
+  for (const Drift& d : cmp.drifts) std::fprintf(stderr, "drift: %s\n", d.text().c_str());
+  if (!a.quiet) {
+    for (const std::string& n : cmp.notes) std::printf("note: %s\n", n.c_str());
+  }
+  if (!cmp.drifts.empty()) {
+    std::fprintf(stderr, "%zu drift(s) from the baseline %s (regenerate it with --write-baseline FILE if the change is intended)\n",
+                 cmp.drifts.size(), a.baseline.c_str());
+  } else if (!a.quiet) {
+    std::printf("baseline %s: no drift (%zu runs compared)\n", a.baseline.c_str(), b.runs.size());
+  }
+  return cmp;
+}
+
+// Write batch.csv, batch.json, the JUnit file and the baseline.
+void writeBatchOutputs(const BatchArgs& a, const BatchSummary& b, const Baseline& tolerances) {
+  writeFileOrThrow(a.out + "/batch.csv", batchCsv(b));
+  writeFileOrThrow(a.out + "/batch.json", batchJson(b));
+  if (!a.junit.empty()) writeFileOrThrow(a.junit, junitXml(b));
+  if (!a.write_baseline.empty()) writeFileOrThrow(a.write_baseline, baselineJson(b, tolerances));
+}
+
+int batchExitCode(const BatchSummary& b, const BaselineComparison* cmp) {
+  if (b.stopped_by_signal) return 128 + b.stopped_by_signal;
+  std::vector<BatchRun> counted;
+  for (const BatchRun& r : b.runs) {
+    if (!cmp || !cmp->as_baseline.count(r.index)) counted.push_back(r);
+  }
+  const int code = batchTotals(counted).exit_code;
+  return code == 0 && cmp && !cmp->drifts.empty() ? 1 : code;
+}
+
+int parseBatchArgs(int argc, char** argv, BatchArgs& a, bool& done) {
+  CLI::App app{"morpheus-sim batch: run scenario files and directories (their *.yaml, not recursively), sweeps expanded,\n"
+               "in parallel; batch.csv, batch.json and one directory per run in --out"};
+  app.name("morpheus-sim batch");
+  app.footer(kBatchExitHelp);
+  app.add_option("paths", a.paths, "Scenario files and directories")->required();
+  app.add_option("--jobs", a.jobs, "Runs at once (default: the usable cores)")->check(CLI::Range(1, 4096))->allow_extra_args(false);
+  app.add_option("--shard", a.shard, "K/N: only the runs i with i mod N == K (K from 0)")->allow_extra_args(false);
+  app.add_option("--out", a.out, "Batch output directory (default out/batch); one batch at a time")->allow_extra_args(false);
+  addSetOption(app, a.sets);
+  app.add_option("--junit", a.junit, "Write JUnit XML to FILE")->allow_extra_args(false);
+  app.add_option("--baseline", a.baseline, "Compare the metrics with a baseline FILE; drift exits 1")->allow_extra_args(false);
+  app.add_option("--write-baseline", a.write_baseline, "Record this batch's metrics as a baseline FILE")->allow_extra_args(false);
+  app.add_option("--tolerance", a.tolerances, "METRIC=ABS,REL for --baseline (repeatable)")->allow_extra_args(false);
+  app.add_flag("--quiet", a.quiet, "Only failures, drifts and errors (no result lines, no progress)");
+  done = true;
+  if (!optionValuesOk(argc, argv, {"--out", "--set", "--jobs", "--shard", "--junit", "--baseline", "--write-baseline", "--tolerance"})) {
+    return kExitBadInput;
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBadInput;
+  }
+  if (!a.shard.empty() && !parseShard(a.shard, a.shard_k, a.shard_n)) {
+    printError(fmt::format("--shard '{}': expected K/N with 0 <= K < N (e.g. --shard 0/4 ... --shard 3/4)", a.shard));
+    return kExitBadInput;
+  }
+  if (a.jobs == 0) a.jobs = usableCores();
+  done = false;
+  return kExitOk;
+}
+
+// Run the plan's runs of this shard; fills b.runs.
+void executeBatch(const BatchArgs& a, BatchPlan& plan, BatchSummary& b) {
+  std::vector<BatchRun*> mine;
+  for (std::size_t i : shardRuns(plan.runs.size(), a.shard_k, a.shard_n)) mine.push_back(&plan.runs[i]);
+  BatchProgress progress;
+  progress.on = !a.quiet && isatty(STDERR_FILENO);
+  progress.total = static_cast<long>(mine.size());
+  RunnerOptions opt;
+  opt.out_dir = a.out;
+  opt.jobs = a.jobs;
+  opt.stop_signal = &g_batch_signal;
+  opt.stop_count = &g_batch_signals;
+  opt.on_done = [&](const BatchRun& r) {
+    ++progress.done;
+    if (!r.passed()) ++progress.failed;
+    progress.clear();
+    if (!a.quiet || !r.passed()) std::fprintf(a.quiet ? stderr : stdout, "%s\n", runLine(r).c_str());
+    std::fflush(stdout);
+    progress.draw();
+  };
+  opt.on_tick = [&] { progress.draw(); };
+  installStopHandlers(onBatchSignal);
+  b.stopped_by_signal = runBatch(mine, opt);
+  progress.clear();
+  for (BatchRun* r : mine) b.runs.push_back(*r);
+}
+
+int batchCommand(int argc, char** argv) {
+  BatchArgs a;
+  bool done = false;
+  const int rc = parseBatchArgs(argc, argv, a, done);
+  if (done) return rc;
+  std::map<std::string, Tolerance> overrides;
+  Baseline base;
+  try {
+    for (const std::string& t : a.tolerances) overrides.insert(parseTolerance(t));
+    if (!a.baseline.empty()) base = readBaseline(a.baseline);
+  } catch (const InputError& e) {
+    printError(e.what());
+    return kExitBadInput;
+  }
+  BatchPlan plan = planBatch(a.paths, a.sets);
+  for (const std::string& e : plan.errors) printError(e);
+  if (!plan.errors.empty()) {
+    std::fprintf(stderr, "%zu input error(s); no run started, nothing written\n", plan.errors.size());
+    return kExitBadInput;
+  }
+  std::unique_ptr<DirectoryLock> lock;
+  if (!claimBatchDir(a.out, lock)) return kExitBadInput;
+  BatchSummary b;
+  b.batch_id = plan.batch_id;
+  b.shard_k = a.shard_k;
+  b.shard_n = a.shard_n;
+  b.total_runs = static_cast<long>(plan.runs.size());
+  b.param_columns = plan.param_columns;
+  const auto t0 = std::chrono::steady_clock::now();
+  executeBatch(a, plan, b);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::optional<BaselineComparison> cmp;
+  if (!a.baseline.empty()) cmp = checkBaseline(a, base, b, plan, overrides);
+  try {
+    Baseline tolerances;  // the written baseline keeps the compared one's tolerances
+    if (!a.baseline.empty()) tolerances = base;
+    for (const auto& [m, t] : overrides) tolerances.metric_tolerance[m] = t;
+    writeBatchOutputs(a, b, tolerances);
+  } catch (const OutputError& e) {
+    printError(e.what());
+    return kExitBadInput;
+  }
+  if (!a.quiet) std::fputs(totalsText(b, wall).c_str(), stdout);
+  return batchExitCode(b, cmp ? &*cmp : nullptr);
+}
+
+int mergeCommand(int argc, char** argv) {
+  CLI::App app{"morpheus-sim merge: join the outputs of `batch --shard K/N` (each DIR's batch.json) into one batch summary"};
+  app.name("morpheus-sim merge");
+  app.footer("Exit codes: 2 bad input (a shard missing, duplicated, or of another batch), else as the merged batch: 3 a run\n"
+             "failed numerically or crashed, 1 an expectation failed or a run collided, 0 otherwise.");
+  std::vector<std::string> dirs;
+  std::string out = "out/merged", junit;
+  bool quiet = false;
+  app.add_option("dirs", dirs, "Shard output directories")->required();
+  app.add_option("--out", out, "Output directory of the merged batch.csv and batch.json (default out/merged)")->allow_extra_args(false);
+  app.add_option("--junit", junit, "Write JUnit XML to FILE")->allow_extra_args(false);
+  app.add_flag("--quiet", quiet, "No totals line");
+  if (!optionValuesOk(argc, argv, {"--out", "--junit"})) return kExitBadInput;
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBadInput;
+  }
+  BatchSummary m;
+  try {
+    std::vector<BatchSummary> shards;
+    for (const std::string& d : dirs) shards.push_back(readBatchJson(d + "/batch.json"));
+    m = mergeShards(shards, dirs);
+  } catch (const InputError& e) {
+    printError(e.what());
+    return kExitBadInput;
+  }
+  std::unique_ptr<DirectoryLock> lock;
+  if (!claimBatchDir(out, lock)) return kExitBadInput;
+  try {
+    writeFileOrThrow(out + "/batch.csv", batchCsv(m));
+    writeFileOrThrow(out + "/batch.json", batchJson(m));
+    if (!junit.empty()) writeFileOrThrow(junit, junitXml(m));
+  } catch (const OutputError& e) {
+    printError(e.what());
+    return kExitBadInput;
+  }
+  if (!quiet) std::fputs(totalsText(m, 0.0).c_str(), stdout);
+  return batchExitCode(m, nullptr);
+}
+
 struct Command {
   const char* name;
   int (*run)(int argc, char** argv);  // argv[0] is the command's name
@@ -224,7 +511,8 @@ int schemaCommand(int argc, char** /*argv*/) {
   return kExitOk;
 }
 
-constexpr Command kCommands[] = {{"validate", validateCommand}, {"schema", schemaCommand}};
+constexpr Command kCommands[] = {
+    {"validate", validateCommand}, {"schema", schemaCommand}, {"batch", batchCommand}, {"merge", mergeCommand}};
 
 }  // namespace
 
@@ -235,7 +523,7 @@ int main(int argc, char** argv) {
       for (const Command& c : kCommands) {
         if (first == c.name) return c.run(argc - 1, argv + 1);
       }
-      if (first == "batch" || first == "envelope") {
+      if (first == "envelope") {
         printError(fmt::format("the '{}' command is not part of this version yet (see README)", first));
         return kExitBadInput;
       }

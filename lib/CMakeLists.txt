@@ -10,9 +10,14 @@ add_library(morpheus
   morpheus/scenario/scenario.cpp
   morpheus/scenario/trajectory_yaml.cpp
   morpheus/scenario/world_yaml.cpp
+  morpheus/scenario/sweep_yaml.cpp
   morpheus/sim/simulation.cpp
   morpheus/sim/metrics.cpp
   morpheus/sim/summary_world.cpp
+  morpheus/batch/sweep_expand.cpp
+  morpheus/batch/batch.cpp
+  morpheus/batch/batch_io.cpp
+  morpheus/batch/batch_report.cpp
   morpheus/io/output.cpp
   morpheus/control/controller.cpp
   morpheus/control/allocation.cpp

@@ -12,6 +12,7 @@
 #include "morpheus/io/yaml_reader.hpp"
 #include "morpheus/scenario/trajectory_yaml.hpp"
 #include "morpheus/scenario/world_yaml.hpp"
+#include "morpheus/scenario/sweep_yaml.hpp"
 
 namespace morpheus {
 
@@ -311,6 +312,7 @@ void readVehicle(MapReader& top, const fs::path& scenario_dir, Scenario& s) {
     }
     YamlSource vsrc;
     vsrc.file = vpath.string();
+    s.vehicle_file = vsrc.file;
     YAML::Node vroot = loadYamlFile(vsrc.file);
     MapReader vr(vroot, "", vsrc);
     applyVehicleYaml(vr, s.vehicle);
@@ -873,7 +875,7 @@ std::vector<KeySpec> limitsAndOutputKeys() {
 std::vector<KeySpec> buildScenarioKeys() {
   std::vector<KeySpec> keys;
   for (auto&& section : {topAndStateKeys(), controllerKeys(), trajectoryKeys(), allocatorKeys(), integratorKeys(),
-                         worldKeys(), limitsAndOutputKeys()}) {
+                         worldKeys(), limitsAndOutputKeys(), sweepKeys()}) {
     keys.insert(keys.end(), section.begin(), section.end());
   }
   return keys;
@@ -936,6 +938,7 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& s
   readWorld(top, dir, s);
   readCamera(top, s);
   readExpect(top, s);
+  readSweep(top, root, dir, s);
   top.finish();
 
   // Cross-checks of timing.

@@ -14,6 +14,7 @@
 #include "morpheus/control/trajectory.hpp"
 #include "morpheus/integrate/integrator.hpp"
 #include "morpheus/model/vehicle.hpp"
+#include "morpheus/scenario/sweep.hpp"
 #include "morpheus/world/world.hpp"
 
 namespace morpheus {
@@ -99,6 +100,8 @@ struct Scenario {
   WorldConfig world;           // meshes loaded at scenario load
   CameraTarget camera_target;  // with the vehicle's camera
   std::vector<Expectation> expect;
+  SweepSpec sweep;           // `sweep:` (batch only; a single run ignores it)
+  std::string vehicle_file;  // the vehicle file read, "" when none (batch ids hash its contents)
 
   long numTicks() const;      // duration * control_rate, exactly an integer
   long ticksPerLog() const;   // control_rate / log_rate, exactly an integer

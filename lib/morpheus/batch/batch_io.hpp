@@ -1,0 +1,45 @@
+// The batch summary files (docs/batch.md "Outputs"): batch.csv (one row per run, in the global
+// run order) and batch.json (the same and the batch id, shard and totals), and merging shards.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "morpheus/batch/batch.hpp"
+
+namespace morpheus {
+
+struct BatchSummary {
+  std::string batch_id;
+  std::string version = MORPHEUS_VERSION;
+  long shard_k = 0, shard_n = 1;           // this summary holds shard K of N (merged: 0 of 1)
+  long total_runs = 0;                     // runs of the whole batch (every shard)
+  std::vector<std::string> param_columns;  // of the whole batch
+  std::vector<BatchRun> runs;              // this summary's runs, by index
+  int stopped_by_signal = 0;
+};
+
+// The union of the runs' metric names, sorted (the same whichever shard computed which run).
+std::vector<std::string> metricColumns(const std::vector<BatchRun>& runs);
+// batch.csv: index, scenario, file, sweep_index, the parameter columns, status, exit_code, the
+// metrics, simulated_time, wall_time, real_time_factor. Numbers shortest round-trip; a field
+// that is absent is empty.
+std::string batchCsv(const BatchSummary& b);
+std::string batchJson(const BatchSummary& b);
+// Read a batch.json; InputError naming the file on anything malformed.
+BatchSummary readBatchJson(const std::string& path);
+// Join shards into one summary. InputError naming the shards on different batch ids, shard
+// counts, a duplicated or missing shard, or a run missing or duplicated.
+BatchSummary mergeShards(const std::vector<BatchSummary>& shards, const std::vector<std::string>& names);
+
+// Pass counts and the exit code of a batch (docs/batch.md "Exit codes"): 3 if any run failed
+// numerically, crashed or could not run; else 1 if any expectation failed or a run collided;
+// else 0. A batch stopped by a signal N exits 128 + N; bad input (2) is decided before.
+struct BatchTotals {
+  long runs = 0, passed = 0, failed_expectation = 0, collided = 0, failed = 0, not_run = 0;
+  int exit_code = 0;
+};
+BatchTotals batchTotals(const std::vector<BatchRun>& runs);
+
+}  // namespace morpheus

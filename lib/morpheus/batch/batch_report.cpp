@@ -1,0 +1,296 @@
+#include "morpheus/batch/batch_report.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "morpheus/io/yaml_reader.hpp"
+
+namespace morpheus {
+
+namespace {
+
+const char* outcomeWord(const BatchRun& r) {
+  if (r.status == "ok") return "pass";
+  if (r.status == "expectation_failed") return "FAIL";
+  if (r.status == "collision") return "COLLISION";
+  if (r.status == "not_run") return "not run";
+  return "ERROR";
+}
+
+std::string metricText(const BatchRun& r, const std::string& name) {
+  const auto it = r.metrics.find(name);
+  return it == r.metrics.end() ? "" : fmt::format("{}={:.4g}", name, it->second);
+}
+
+}  // namespace
+
+std::string runLine(const BatchRun& r) {
+  std::string metrics;
+  for (const std::string& m : r.key_metrics) {
+    const std::string t = metricText(r, m);
+    if (!t.empty()) metrics += (metrics.empty() ? "" : " ") + t;
+  }
+  if (r.key_metrics.empty()) {
+    for (const char* m : {"max_ep", "max_psi", "max_speed"}) {
+      const std::string t = metricText(r, m);
+      if (!t.empty()) metrics += (metrics.empty() ? "" : " ") + t;
+    }
+  }
+  std::string line = fmt::format("{:<28} {:<9} {:>8.2f} s  {}", r.label(), outcomeWord(r), r.wall_time, metrics);
+  for (const FailedExpectation& f : r.failed) line += fmt::format("\n    expectation failed: {} = {} ({})", f.metric, formatNumber(f.value), f.bound);
+  if (!r.passed() && !r.message.empty() && r.status != "expectation_failed") line += "\n    " + r.message;
+  return line;
+}
+
+std::string totalsText(const BatchSummary& b, double wall_time) {
+  const BatchTotals t = batchTotals(b.runs);
+  const long ran = t.runs - t.not_run;
+  const Interval ci = wilsonInterval(t.passed, ran);
+  std::string text = fmt::format("batch {}{}: {} runs, {} passed, {} expectation failed, {} collision, {} failed", b.batch_id,
+                                 b.shard_n > 1 ? fmt::format(" shard {}/{}", b.shard_k, b.shard_n) : "", t.runs, t.passed,
+                                 t.failed_expectation, t.collided, t.failed);
+  if (t.not_run) text += fmt::format(", {} not run", t.not_run);
+  if (wall_time > 0) text += fmt::format(" in {:.2f} s wall", wall_time);
+  if (ran > 0) {
+    text += fmt::format("\npass rate {:.1f} % ({} of {}), 95 % Wilson interval [{:.1f} %, {:.1f} %]",
+                        100.0 * static_cast<double>(t.passed) / static_cast<double>(ran), t.passed, ran, 100.0 * ci.lo,
+                        100.0 * ci.hi);
+  }
+  return text + "\n";
+}
+
+std::string xmlEscape(const std::string& s) {
+  std::string out;
+  for (const char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&apos;"; break;
+      default:
+        if (u < 0x20 && c != '\t' && c != '\n' && c != '\r') {
+          out += "\xEF\xBF\xBD";
+        } else {
+          out += c;
+        }
+    }
+  }
+  // Bytes that are not UTF-8 become U+FFFD too (XML must be well-formed text).
+  if (firstInvalidUtf8(out)) {
+    nlohmann::json j = out;
+    const std::string dumped = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    out = nlohmann::json::parse(dumped).get<std::string>();
+  }
+  return out;
+}
+
+namespace {
+
+std::string testcaseXml(const BatchRun& r) {
+  std::string x = fmt::format("    <testcase name=\"{}\" classname=\"{}\" time=\"{:.3f}\"", xmlEscape(r.label()),
+                              xmlEscape("morpheus." + r.scenario), r.wall_time);
+  std::string body;
+  if (r.status == "expectation_failed") {
+    for (const FailedExpectation& f : r.failed) {
+      body += fmt::format("      <failure message=\"{}\" type=\"expectation\">{} = {} ({})</failure>\n",
+                          xmlEscape("expectation failed: " + f.metric + " = " + formatNumber(f.value) + " (" + f.bound + ")"),
+                          xmlEscape(f.metric), formatNumber(f.value), xmlEscape(f.bound));
+    }
+  } else if (r.status == "collision") {
+    body += fmt::format("      <failure message=\"{}\" type=\"collision\">{}</failure>\n", xmlEscape("collision: " + r.message),
+                        xmlEscape(r.message));
+  } else if (r.status == "not_run") {
+    body += "      <skipped message=\"not run: the batch was stopped before this run started\"/>\n";
+  } else if (r.status != "ok") {
+    body += fmt::format("      <error message=\"{}\" type=\"{}\">exit code {}: {}</error>\n", xmlEscape(r.status + ": " + r.message),
+                        xmlEscape(r.status), r.exit_code, xmlEscape(r.message));
+  }
+  std::string out;
+  for (const SweepValue& v : r.params) out += v.set + "\n";
+  if (!out.empty()) body += "      <system-out>" + xmlEscape("--set " + out) + "</system-out>\n";
+  return body.empty() ? x + "/>\n" : x + ">\n" + body + "    </testcase>\n";
+}
+
+}  // namespace
+
+std::string junitXml(const BatchSummary& b) {
+  std::vector<std::string> order;
+  std::map<std::string, std::vector<const BatchRun*>> by;
+  for (const BatchRun& r : b.runs) {
+    if (!by.count(r.scenario)) order.push_back(r.scenario);
+    by[r.scenario].push_back(&r);
+  }
+  const BatchTotals all = batchTotals(b.runs);
+  double total_time = 0.0;
+  for (const BatchRun& r : b.runs) total_time += r.wall_time;
+  std::string x = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  x += fmt::format("<testsuites name=\"{}\" tests=\"{}\" failures=\"{}\" errors=\"{}\" skipped=\"{}\" time=\"{:.3f}\">\n",
+                   xmlEscape("morpheus-sim batch " + b.batch_id), all.runs, all.failed_expectation + all.collided,
+                   all.failed, all.not_run, total_time);
+  for (const std::string& name : order) {
+    std::vector<BatchRun> runs;
+    double time = 0.0;
+    for (const BatchRun* r : by[name]) {
+      runs.push_back(*r);
+      time += r->wall_time;
+    }
+    const BatchTotals t = batchTotals(runs);
+    x += fmt::format("  <testsuite name=\"{}\" tests=\"{}\" failures=\"{}\" errors=\"{}\" skipped=\"{}\" time=\"{:.3f}\">\n",
+                     xmlEscape(name), t.runs, t.failed_expectation + t.collided, t.failed, t.not_run, time);
+    x += fmt::format("    <properties>\n      <property name=\"file\" value=\"{}\"/>\n      <property name=\"batch_id\" value=\"{}\"/>\n    </properties>\n",
+                     xmlEscape(runs[0].file), xmlEscape(b.batch_id));
+    for (const BatchRun& r : runs) x += testcaseXml(r);
+    x += "  </testsuite>\n";
+  }
+  return x + "</testsuites>\n";
+}
+
+// ---- Baselines --------------------------------------------------------------------------
+
+namespace {
+nlohmann::json toleranceJson(const Tolerance& t) { return {{"abs", t.abs}, {"rel", t.rel}}; }
+Tolerance toleranceFrom(const nlohmann::json& j) { return {j.at("abs").get<double>(), j.at("rel").get<double>()}; }
+nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+}  // namespace
+
+std::string baselineJson(const BatchSummary& b, const Baseline& tol) {
+  nlohmann::json per = nlohmann::json::object();
+  for (const auto& [m, t] : tol.metric_tolerance) per[m] = toleranceJson(t);
+  nlohmann::json runs = nlohmann::json::array();
+  for (const BatchRun& r : b.runs) {
+    if (r.status == "not_run") continue;
+    nlohmann::json metrics = nlohmann::json::object();
+    for (const auto& [name, v] : r.metrics) metrics[name] = num(v);
+    runs.push_back({{"run", r.label()}, {"status", r.status}, {"exit_code", r.exit_code}, {"sets", r.sets}, {"metrics", metrics}});
+  }
+  const nlohmann::json j = {{"format", "morpheus-baseline"},
+                            {"format_version", 1},
+                            {"batch_id", b.batch_id},
+                            {"version", b.version},
+                            {"tolerances", {{"default", toleranceJson(tol.default_tolerance)}, {"metrics", per}}},
+                            {"runs", runs}};
+  return j.dump(2) + "\n";
+}
+
+Baseline readBaseline(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot read the baseline (write one with --write-baseline FILE)");
+  try {
+    nlohmann::json j;
+    in >> j;
+    if (j.value("format", "") != "morpheus-baseline" || j.value("format_version", 0) != 1) {
+      throw InputError(path + ": not a baseline (expected format morpheus-baseline, format_version 1)");
+    }
+    Baseline b;
+    const nlohmann::json& tol = j.at("tolerances");
+    b.default_tolerance = toleranceFrom(tol.at("default"));
+    for (const auto& [m, t] : tol.at("metrics").items()) b.metric_tolerance[m] = toleranceFrom(t);
+    for (const nlohmann::json& r : j.at("runs")) {
+      Baseline::Run run;
+      run.label = r.at("run").get<std::string>();
+      run.status = r.at("status").get<std::string>();
+      run.exit_code = r.at("exit_code").get<int>();
+      run.sets = r.at("sets").get<std::vector<std::string>>();
+      for (const auto& [name, v] : r.at("metrics").items()) run.metrics[name] = v.is_number() ? v.get<double>() : NAN;
+      b.runs[run.label] = run;
+    }
+    return b;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": malformed baseline: " + e.what());
+  }
+}
+
+std::pair<std::string, Tolerance> parseTolerance(const std::string& arg) {
+  const std::size_t eq = arg.find('='), comma = arg.find(',', eq == std::string::npos ? 0 : eq);
+  auto bad = [&]() {
+    return InputError("command line: --tolerance '" + arg + "': expected METRIC=ABS,REL with ABS, REL >= 0 (e.g. max_ep=1e-6,1e-3)");
+  };
+  if (eq == std::string::npos || eq == 0 || comma == std::string::npos) throw bad();
+  Tolerance t;
+  try {
+    std::size_t n1 = 0, n2 = 0;
+    const std::string a = arg.substr(eq + 1, comma - eq - 1), r = arg.substr(comma + 1);
+    t.abs = std::stod(a, &n1);
+    t.rel = std::stod(r, &n2);
+    if (n1 != a.size() || n2 != r.size()) throw bad();
+  } catch (const std::logic_error&) {
+    throw bad();
+  }
+  if (!(t.abs >= 0.0) || !(t.rel >= 0.0) || !std::isfinite(t.abs) || !std::isfinite(t.rel)) throw bad();
+  return {arg.substr(0, eq), t};
+}
+
+std::string Drift::text() const {
+  if (metric == "run") return fmt::format("{}: {}", run, new_value);
+  return fmt::format("{}: {} was {}, now {}{}", run, metric, old_value, new_value,
+                     tolerance.empty() ? "" : " (tolerance " + tolerance + ")");
+}
+
+namespace {
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const std::string& x : v) s += (s.empty() ? "" : " ") + x;
+  return s.empty() ? "(none)" : s;
+}
+
+void compareMetrics(const Baseline::Run& old, const BatchRun& r, const Baseline& base,
+                    const std::map<std::string, Tolerance>& overrides, BaselineComparison& out) {
+  for (const auto& [name, was] : old.metrics) {
+    const auto it = r.metrics.find(name);
+    if (it == r.metrics.end()) {
+      out.drifts.push_back({r.label(), name, formatNumber(was), "absent", ""});
+      continue;
+    }
+    Tolerance t = base.default_tolerance;
+    if (base.metric_tolerance.count(name)) t = base.metric_tolerance.at(name);
+    if (overrides.count(name)) t = overrides.at(name);
+    const double now = it->second;
+    const bool same_nan = std::isnan(was) && std::isnan(now);
+    const bool within = std::abs(now - was) <= t.abs + t.rel * std::abs(was);
+    if (!same_nan && !within) {
+      out.drifts.push_back({r.label(), name, formatNumber(was), formatNumber(now),
+                            fmt::format("abs {} + rel {}", formatNumber(t.abs), formatNumber(t.rel))});
+    }
+  }
+  for (const auto& [name, v] : r.metrics) {
+    if (!old.metrics.count(name)) out.notes.push_back(fmt::format("{}: metric {} is new since the baseline", r.label(), name));
+  }
+}
+
+}  // namespace
+
+BaselineComparison compareBaseline(const Baseline& base, const std::vector<BatchRun>& runs,
+                                   const std::vector<std::string>& all_labels,
+                                   const std::map<std::string, Tolerance>& overrides) {
+  BaselineComparison out;
+  for (const BatchRun& r : runs) {
+    if (r.status == "not_run") continue;
+    const auto it = base.runs.find(r.label());
+    if (it == base.runs.end()) {
+      out.drifts.push_back({r.label(), "run", "", "a new run, not in the baseline", ""});
+      continue;
+    }
+    const Baseline::Run& old = it->second;
+    if (old.sets != r.sets) out.drifts.push_back({r.label(), "parameters", joined(old.sets), joined(r.sets), ""});
+    if (old.status != r.status || old.exit_code != r.exit_code) {
+      out.drifts.push_back({r.label(), "status", fmt::format("{} (exit {})", old.status, old.exit_code),
+                            fmt::format("{} (exit {})", r.status, r.exit_code), ""});
+    } else if (!r.passed()) {
+      out.as_baseline.insert(r.index);
+    }
+    compareMetrics(old, r, base, overrides, out);
+  }
+  const std::set<std::string> labels(all_labels.begin(), all_labels.end());
+  for (const auto& [label, run] : base.runs) {
+    if (!labels.count(label)) out.drifts.push_back({label, "run", "", "in the baseline, missing from this batch", ""});
+  }
+  return out;
+}
+
+}  // namespace morpheus
