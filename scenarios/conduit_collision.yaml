@@ -26,3 +26,9 @@ world:
   stop_on_collision: true
 output:
   log_rate: 100
+# What the scenario shows: the duct is followed closely, then the climb strikes the shaft's edge
+# (the run stops at the collision, so these are over the flight up to it; a batch with a
+# baseline accepts the recorded `collision` status, docs/batch.md).
+expect:
+  collisions: {min: 1}
+  max_ep: {max: 0.01}     # tracking in the duct, well inside its 0.19 m margin to the walls

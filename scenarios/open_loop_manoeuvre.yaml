@@ -47,3 +47,10 @@ controller:
     - {t: 60.0, alpha: [0.0287, 0.0287, 0.0287, 0.0287], beta: [0.0080, 0.0080, 0.0080, 0.0080], omega: [608.022, 606.721, 608.022, 606.721, 608.022, 606.721, 608.022, 606.721]}
 output:
   log_rate: 100
+# Bounds from the schedule: every tilt is at most 0.03 rad, so the horizontal acceleration is at
+# most g sin(0.03) = 0.29 m/s^2, and 60 s of it at most 17.7 m/s; the collective stays within
+# 0.3 % of hover (speed ratio 608.5 / 606.5), so the altitude changes by at most ~0.0066 g t^2 / 2
+# (~116 m) and the body rates stay small (the co-axial speed differences give yaw only).
+expect:
+  max_speed: {max: 20.0}
+  max_rate: {max: 0.5}

@@ -17,6 +17,8 @@ add_executable(morpheus_tests
   test_trajectory.cpp
   test_trajectory_cli.cpp
   test_flights.cpp
+  test_batch.cpp
+  test_batch_cli.cpp
 )
 target_compile_options(morpheus_tests PRIVATE ${MORPHEUS_WARNINGS})
 target_link_libraries(morpheus_tests PRIVATE morpheus GTest::gtest_main yaml-cpp fcl)
@@ -59,3 +61,13 @@ add_test(NAME PlotFigures COMMAND ${MORPHEUS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOUR
 # closed (or open only at its documented ends), consistently oriented and to size (docs/meshes.md).
 add_test(NAME MeshesReproducible
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/make_meshes.py --check)
+
+# Batches (docs/batch.md): the JUnit report is valid against tests/junit.xsd (xmllint), and every
+# shipped scenario, run as one batch with two jobs, matches the committed baseline
+# (tests/baseline/scenarios.json; regenerate it as docs/batch.md "Baselines" says). Both start
+# several processes: label cluster.
+add_test(NAME BatchJunitSchema COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/junit_schema.sh $<TARGET_FILE:morpheus-sim> ${PROJECT_SOURCE_DIR})
+add_test(NAME BatchScenariosBaseline
+         COMMAND $<TARGET_FILE:morpheus-sim> batch ${PROJECT_SOURCE_DIR}/scenarios --jobs 2 --quiet
+                 --baseline ${PROJECT_SOURCE_DIR}/tests/baseline/scenarios.json --out ${CMAKE_CURRENT_BINARY_DIR}/batch_scenarios)
+set_tests_properties(BatchJunitSchema BatchScenariosBaseline PROPERTIES LABELS "cluster")

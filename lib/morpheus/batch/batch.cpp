@@ -237,7 +237,9 @@ void readRunResult(BatchRun& run, const std::string& run_dir, int wait_status) {
   for (const auto& [name, v] : metrics.items()) {
     run.metrics[name] = v.is_number() ? v.get<double>() : NAN;
   }
-  readExpectations(run, j.value("expectations", nlohmann::json::array()));
+  // A run stopped early (collision, failure) checks no expectation: its "pass: false" entries are
+  // not failures.
+  if (run.status == "expectation_failed") readExpectations(run, j.value("expectations", nlohmann::json::array()));
   run.simulated_time = numberOr(j, "simulated_time", 0.0);
   run.wall_time = numberOr(j, "wall_time", 0.0);
   run.real_time_factor = numberOr(j, "real_time_factor", 0.0);
@@ -321,7 +323,13 @@ int runBatch(const std::vector<BatchRun*>& runs, const RunnerOptions& opt) {
       if (opt.on_done) opt.on_done(*run);
       continue;
     }
-    if (pid < 0 && errno == ECHILD) running.clear();
+    if (pid < 0 && errno == ECHILD) {  // cannot happen unless someone reaped our children
+      for (auto& [p, run] : running) {
+        run->status = "error";
+        run->message = "the run's process vanished (reaped elsewhere)";
+      }
+      running.clear();
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
     const auto now = std::chrono::steady_clock::now();
     if (opt.on_tick && now - last_tick > std::chrono::milliseconds(100)) {
