@@ -25,7 +25,7 @@ xmllint --noout --schema "$src/tests/junit.xsd" "$tmp/j.xml" || fail "batch JUni
 for name in pass fail num conduit_collision; do
   grep -q "<testcase name=\"$name\"" "$tmp/j.xml" || fail "no testcase for $name"
 done
-grep -q '<failure message="expectation failed: final_ep = [^"]* (max 1e-09)" type="expectation">' "$tmp/j.xml" || fail "no final_ep failure"
+grep -q '<failure message="expectation failed: final_ep = [^"]* (max 1e-9)" type="expectation">' "$tmp/j.xml" || fail "no final_ep failure"
 grep -q '<failure message="expectation failed: max_ep = [^"]* (max 0.05)"' "$tmp/j.xml" || fail "no max_ep failure"
 grep -q '<failure message="collision: collision at t = ' "$tmp/j.xml" || fail "no collision failure"
 grep -q '<error message="failed: ' "$tmp/j.xml" || fail "no error for the numerical failure"
