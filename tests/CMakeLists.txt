@@ -17,6 +17,8 @@ add_executable(morpheus_tests
   test_trajectory.cpp
   test_trajectory_cli.cpp
   test_flights.cpp
+  test_batch.cpp
+  test_batch_cli.cpp
 )
 target_compile_options(morpheus_tests PRIVATE ${MORPHEUS_WARNINGS})
 target_link_libraries(morpheus_tests PRIVATE morpheus GTest::gtest_main yaml-cpp fcl)
@@ -80,3 +82,12 @@ if(MORPHEUS_BUILD_PYTHON)
                    --out ${CMAKE_CURRENT_BINARY_DIR}/sweep_gain_example.png)
   set_tests_properties(ExampleSweepGain PROPERTIES LABELS "python" ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
 endif()
+# Batches (docs/batch.md): the JUnit report is valid against tests/junit.xsd (xmllint), and every
+# shipped scenario, run as one batch with two jobs, matches the committed baseline
+# (tests/baseline/scenarios.json; regenerate it as docs/batch.md "Baselines" says). Both start
+# several processes: label cluster.
+add_test(NAME BatchJunitSchema COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/junit_schema.sh $<TARGET_FILE:morpheus-sim> ${PROJECT_SOURCE_DIR})
+add_test(NAME BatchScenariosBaseline
+         COMMAND $<TARGET_FILE:morpheus-sim> batch ${PROJECT_SOURCE_DIR}/scenarios --jobs 2 --quiet
+                 --baseline ${PROJECT_SOURCE_DIR}/tests/baseline/scenarios.json --out ${CMAKE_CURRENT_BINARY_DIR}/batch_scenarios)
+set_tests_properties(BatchJunitSchema BatchScenariosBaseline PROPERTIES LABELS "cluster")
