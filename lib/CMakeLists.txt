@@ -10,6 +10,12 @@ add_library(morpheus
   morpheus/scenario/scenario.cpp
   morpheus/scenario/trajectory_yaml.cpp
   morpheus/scenario/world_yaml.cpp
+  morpheus/scenario/export_yaml.cpp
+  morpheus/export/recorder.cpp
+  morpheus/export/shapes.cpp
+  morpheus/export/gltf_scene.cpp
+  morpheus/export/manifest.cpp
+  morpheus/export/tinygltf_impl.cpp
   morpheus/sim/simulation.cpp
   morpheus/sim/metrics.cpp
   morpheus/sim/summary_world.cpp
@@ -28,3 +34,6 @@ target_compile_definitions(morpheus PUBLIC MORPHEUS_VERSION="${PROJECT_VERSION}"
 target_link_libraries(morpheus
   PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE yaml-cpp assimp::assimp fcl SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial fmt::fmt nlohmann_json::nlohmann_json)
+# The trajectory export: the vehicle part meshes' default folder (output.export_meshes).
+set_source_files_properties(morpheus/scenario/export_yaml.cpp PROPERTIES
+  COMPILE_DEFINITIONS MORPHEUS_MESH_DIR="${PROJECT_SOURCE_DIR}/meshes")

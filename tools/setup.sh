@@ -31,3 +31,5 @@ fi
 
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j"$(nproc)"
+# The Khronos glTF-Validator for the export tests (tools/gltf, pinned in its package-lock.json).
+if command -v npm >/dev/null; then (cd tools/gltf && npm ci --no-audit --no-fund --silent); else echo "setup: npm (node 20) is missing: the glTF validator (tools/gltf) is not installed" >&2; fi

@@ -108,7 +108,8 @@ void writePartialFile(const std::string& path, const std::string& content);
 void commitFile(const std::string& path);
 
 // The files a run writes into its output directory, and their .partial forms.
-inline constexpr const char* kRunFiles[] = {"trajectory.csv", "summary.json"};
+// flight.glb and replay.json: the trajectory export (export/export.hpp).
+inline constexpr const char* kRunFiles[] = {"trajectory.csv", "summary.json", "flight.glb", "replay.json"};
 // Remove what an earlier run left in `dir` (its files and stale .partial files), so that a run
 // that fails to write leaves nothing that looks finished. Throws OutputError if one of them
 // exists and cannot be removed.

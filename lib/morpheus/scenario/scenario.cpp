@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "morpheus/io/yaml_reader.hpp"
+#include "morpheus/scenario/export_yaml.hpp"
 #include "morpheus/scenario/trajectory_yaml.hpp"
 #include "morpheus/scenario/world_yaml.hpp"
 
@@ -546,6 +547,7 @@ void readOutput(MapReader& top, Scenario& s) {
       failAt(w, path, src, "expected auto, true or false, got the string '" + w.Scalar() + "' (write it unquoted)");
     }
   }
+  readExportKeys(r, s);
   r.finish();
 }
 
@@ -873,7 +875,7 @@ std::vector<KeySpec> limitsAndOutputKeys() {
 std::vector<KeySpec> buildScenarioKeys() {
   std::vector<KeySpec> keys;
   for (auto&& section : {topAndStateKeys(), controllerKeys(), trajectoryKeys(), allocatorKeys(), integratorKeys(),
-                         worldKeys(), limitsAndOutputKeys()}) {
+                         worldKeys(), limitsAndOutputKeys(), exportKeys()}) {
     keys.insert(keys.end(), section.begin(), section.end());
   }
   return keys;
@@ -893,6 +895,7 @@ std::string schemaMarkdown() {
 
 long Scenario::numTicks() const { return exactRatio(duration, 1.0 / control_rate); }
 long Scenario::ticksPerLog() const { return exactRatio(control_rate, output.log_rate); }
+long Scenario::ticksPerExport() const { return exactRatio(control_rate, output.export_rate); }
 
 Scenario loadScenario(const std::string& path, const std::vector<std::string>& sets) {
   YamlSource src;
@@ -956,6 +959,15 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& s
                " Hz) a whole number of times and give at least one interval within the duration (log_rate >= 1 / "
                "duration)");
   }
+  if (s.output.export_gltf && (s.output.export_rate > s.control_rate * (1 + kIntegerTol) ||
+                               s.output.export_rate * s.duration < 1.0 - kIntegerTol ||
+                               !isIntegerRatio(s.control_rate, s.output.export_rate))) {
+    const YAML::Node out = root["output"];
+    failAt(out && out.IsMap() && out["export_rate"] ? out["export_rate"] : out ? out : root, "output.export_rate", src,
+           "the export rate must divide the control rate (" + formatNumber(s.control_rate) +
+               " Hz) a whole number of times and give at least one interval within the duration");
+  }
+  if (s.output.export_gltf) checkExportTimes(root, src, s);
   return s;
 }
 

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,13 @@ struct OutputConfig {
   // process may run on two or more CPUs (useWriterThread in simulation.hpp; README).
   enum class WriterThread { kAuto, kOn, kOff };
   WriterThread writer_thread = WriterThread::kAuto;
+  // Trajectory export (docs/export.md): flight.glb and replay.json, samples at export_rate.
+  bool export_gltf = false;      // output.export
+  double export_rate = 50.0;     // Hz, animation samples per second; must divide controller.rate
+  bool export_spin = false;      // rotor spin animation
+  std::string export_meshes;     // folder of the vehicle part meshes (body.glb, ...), resolved
+  // The vehicle part meshes (exportPartNames() order), loaded at scenario load when export_gltf.
+  std::vector<std::shared_ptr<const TriangleMesh>> export_parts;
 };
 
 // Divergence bounds: a run whose state leaves them stops with exit code 3.
@@ -102,6 +110,7 @@ struct Scenario {
 
   long numTicks() const;      // duration * control_rate, exactly an integer
   long ticksPerLog() const;   // control_rate / log_rate, exactly an integer
+  long ticksPerExport() const;  // control_rate / output.export_rate, exactly an integer
 };
 
 // Metrics that `expect` may name: every run, and closed-loop runs only; with a non-empty world,

@@ -14,6 +14,7 @@
 #include <sched.h>
 #include <signal.h>
 
+#include "morpheus/export/export.hpp"
 #include "morpheus/io/output.hpp"
 #include "morpheus/sim/metrics.hpp"
 #include "morpheus/sim/summary_world.hpp"
@@ -320,7 +321,7 @@ int stopRequest(const RunOptions& opt) { return opt.stop_signal ? static_cast<in
 // The ticks. A row is logged at every log sample and at the last tick the run reaches (the
 // duration's end, or where a stop request found it), once.
 LoopOutcome runTicks(const Scenario& s, const RunOptions& opt, Simulation& sim, CsvWriter* csv, Metrics& metrics,
-                     Progress& progress) {
+                     Progress& progress, FlightRecorder* recorder) {
   const long n_ticks = s.numTicks();
   const long every = s.ticksPerLog();
   std::array<double, kMaxColumns> row{};
@@ -344,6 +345,7 @@ LoopOutcome runTicks(const Scenario& s, const RunOptions& opt, Simulation& sim, 
     out.stopped_by = stopRequest(opt);
     const bool last = k == n_ticks || out.stopped_by != 0;
     if (k % every == 0 || last) logRow();
+    if (recorder) recorder->atTick(k, last || out.collided, sim.time(), sim.state());
     if (last || out.collided) break;
     if (!sim.integrateTick()) {
       if (!sim.integrator().stopped()) {
@@ -353,6 +355,7 @@ LoopOutcome runTicks(const Scenario& s, const RunOptions& opt, Simulation& sim, 
       // Stopped inside the tick: the state is still tick k's, which gets its row.
       out.stopped_by = stopRequest(opt);
       if (k % every != 0) logRow();
+      if (recorder) recorder->atTick(k, true, sim.time(), sim.state());
       break;
     }
     metrics.updateState(sim.time(), sim.state());
@@ -461,12 +464,14 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   const long rows = n_ticks / every + 1 + (n_ticks % every != 0 ? 1 : 0);  // the samples and the final tick
   const bool writer_thread = s.output.csv && useWriterThread(s.output, rows);
   if (s.output.csv) csv = std::make_unique<CsvWriter>(opt.out_dir + "/trajectory.csv", csvColumns(s), writer_thread);
+  std::unique_ptr<FlightRecorder> recorder;
+  if (s.output.export_gltf) recorder = std::make_unique<FlightRecorder>(s);
   Metrics metrics(s);
   metrics.updateState(sim.time(), sim.state());
   LoopOutcome outcome;
   {
     Progress progress(s, opt.progress, wall0);
-    outcome = runTicks(s, opt, sim, csv.get(), metrics, progress);
+    outcome = runTicks(s, opt, sim, csv.get(), metrics, progress, recorder.get());
   }
   if (csv) csv->close();  // inside the timed part: a writer thread may still be formatting
   result.wall_time = std::chrono::duration<double>(Clock::now() - wall0).count();
@@ -521,9 +526,15 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
 
   // Text that is not UTF-8 (a file name, say) is written with U+FFFD in its place, never thrown.
   const std::string summary = opt.out_dir + "/summary.json";
+  if (recorder) {
+    j["export"] = {{"gltf", kFlightGlb}, {"manifest", kReplayJson}, {"samples", recorder->samples().size()}};
+    writeExportPartial(s, *recorder, {j["status"], j["partial"], csv ? csvColumns(s) : std::vector<std::string>{}},
+                       opt.out_dir);
+  }
   writePartialFile(summary, j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   const StopSignalsBlocked blocked;
   if (csv) csv->commit();
+  if (recorder) commitExport(opt.out_dir);
   commitFile(summary);
   return result;
 }
