@@ -59,3 +59,9 @@ add_test(NAME PlotFigures COMMAND ${MORPHEUS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOUR
 # closed (or open only at its documented ends), consistently oriented and to size (docs/meshes.md).
 add_test(NAME MeshesReproducible
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/make_meshes.py --check)
+
+# The trajectory export (docs/export.md): every shipped scenario's flight.glb passes the Khronos
+# glTF-Validator (node, tools/gltf) with 0 errors; re-imported with assimp, node poses equal the CSV.
+add_test(NAME ExportValidates COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_export_validate.sh
+  $<TARGET_FILE:morpheus-sim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(ExportValidates PROPERTIES LABELS "browser")

@@ -114,7 +114,7 @@ class Builder {
     p.attributes["POSITION"] = floats(pos, 3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
     p.attributes["NORMAL"] = floats(nor, 3, TINYGLTF_TARGET_ARRAY_BUFFER, false);
     p.indices = indices(tm);
-    p.material = material;
+    p.material = this->material(material);
     p.mode = TINYGLTF_MODE_TRIANGLES;
     tinygltf::Mesh m;
     m.name = name;
@@ -136,18 +136,36 @@ class Builder {
   }
   tinygltf::Node& at(int node) { return m_.nodes[static_cast<std::size_t>(node)]; }
 
-  void material(const std::string& name, std::array<double, 4> rgba, bool double_sided, double metallic) {
+  // The glTF material of `which`, created at its first use (no unused materials in the file).
+  int material(int which) {
+    int& id = materials_[static_cast<std::size_t>(which)];
+    if (id >= 0) return id;
+    struct Spec {
+      const char* name;
+      std::array<double, 4> rgba;
+      bool double_sided;
+      double metallic;
+    };
+    static const Spec specs[kNumMaterials] = {
+        {"environment", {0.72, 0.72, 0.70, 1.0}, true, 0.0}, {"body", {0.15, 0.16, 0.18, 1.0}, false, 0.1},
+        {"gimbal_outer", {0.90, 0.45, 0.10, 1.0}, false, 0.3}, {"gimbal_inner", {0.15, 0.45, 0.85, 1.0}, false, 0.3},
+        {"rotor", {0.85, 0.85, 0.88, 1.0}, false, 0.0},        {"tool", {0.80, 0.12, 0.12, 1.0}, false, 0.2},
+        {"camera", {0.05, 0.05, 0.05, 1.0}, false, 0.2}};
+    const Spec& sp = specs[which];
     tinygltf::Material m;
-    m.name = name;
-    m.pbrMetallicRoughness.baseColorFactor = {rgba[0], rgba[1], rgba[2], rgba[3]};
-    m.pbrMetallicRoughness.metallicFactor = metallic;
+    m.name = sp.name;
+    m.pbrMetallicRoughness.baseColorFactor = {sp.rgba[0], sp.rgba[1], sp.rgba[2], sp.rgba[3]};
+    m.pbrMetallicRoughness.metallicFactor = sp.metallic;
     m.pbrMetallicRoughness.roughnessFactor = 0.6;
-    m.doubleSided = double_sided;
+    m.doubleSided = sp.double_sided;  // the environment: a duct is seen from inside and outside
     m_.materials.push_back(m);
+    id = static_cast<int>(m_.materials.size()) - 1;
+    return id;
   }
 
  private:
   tinygltf::Model m_;
+  std::array<int, kNumMaterials> materials_ = {-1, -1, -1, -1, -1, -1, -1};
 };
 
 void setTranslation(tinygltf::Node& n, const Eigen::Vector3d& t) {
@@ -157,15 +175,6 @@ void setRotation(tinygltf::Node& n, const Eigen::Quaterniond& q) {
   if (!q.coeffs().isApprox(Eigen::Quaterniond::Identity().coeffs(), 0.0)) n.rotation = {q.x(), q.y(), q.z(), q.w()};
 }
 
-void addMaterials(Builder& b) {
-  b.material("environment", {0.72, 0.72, 0.70, 1.0}, true, 0.0);
-  b.material("body", {0.15, 0.16, 0.18, 1.0}, false, 0.1);
-  b.material("gimbal_outer", {0.90, 0.45, 0.10, 1.0}, false, 0.3);
-  b.material("gimbal_inner", {0.15, 0.45, 0.85, 1.0}, false, 0.3);
-  b.material("rotor", {0.85, 0.85, 0.88, 1.0}, false, 0.0);
-  b.material("tool", {0.80, 0.12, 0.12, 1.0}, false, 0.2);
-  b.material("camera", {0.05, 0.05, 0.05, 1.0}, false, 0.2);
-}
 
 // The half-size of a plane primitive's square: 10 m, or twice the flight's reach from the plane's
 // origin if that is more.
@@ -331,7 +340,6 @@ void addAnimation(Builder& b, const Scenario& s, const std::vector<ExportSample>
 
 std::string flightGlb(const Scenario& s, const std::vector<ExportSample>& samples) {
   Builder b;
-  addMaterials(b);
   // The one place z-up becomes y-up: (X, Y, Z) = (x, z, -y), column-major, exact.
   const int root = b.node("W_to_gltf", -1);
   b.at(root).matrix = {1, 0, 0, 0, 0, 0, -1, 0, 0, 1, 0, 0, 0, 0, 0, 1};
