@@ -65,3 +65,8 @@ add_test(NAME MeshesReproducible
 add_test(NAME ExportValidates COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_export_validate.sh
   $<TARGET_FILE:morpheus-sim> ${PROJECT_SOURCE_DIR})
 set_tests_properties(ExportValidates PROPERTIES LABELS "browser")
+add_executable(morpheus_export_tests test_export.cpp)
+target_compile_options(morpheus_export_tests PRIVATE ${MORPHEUS_WARNINGS})
+target_link_libraries(morpheus_export_tests PRIVATE morpheus GTest::gtest_main assimp::assimp nlohmann_json::nlohmann_json)
+target_compile_definitions(morpheus_export_tests PRIVATE MORPHEUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(morpheus_export_tests DISCOVERY_TIMEOUT 60)

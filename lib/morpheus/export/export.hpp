@@ -5,8 +5,8 @@
 //
 // Frames: the nodes below the root are in W (z up, metres) and the vehicle's frames; the root
 // node "W_to_gltf" alone turns z-up into glTF's y-up: (X, Y, Z)_gltf = (x, z, -y)_W, an exact
-// integer matrix. The vehicle hangs below "flight_origin", a fixed translation c_W near the
-// flight's centre, so that the float32 body translations p_W - c_W keep 1e-7 m resolution.
+// integer matrix. The vehicle hangs below "flight_origin" (originGridPoint), so that float32
+// keys hold p_W far below 1e-6 m at any distance up to 2^14 m (docs/export.md "Precision").
 #pragma once
 
 #include <Eigen/Core>
@@ -25,9 +25,11 @@ struct ExportRunInfo {
   std::vector<std::string> csv_columns;   // trajectory.csv's columns; empty: no CSV written
 };
 
-// The fixed offset of the vehicle (node "flight_origin"): the centre of the samples' bounding box,
-// rounded to a multiple of 2^-10 m (exact in float32 below 2^14 m). Zero without samples.
-Eigen::Vector3d flightOrigin(const std::vector<ExportSample>& samples);
+// The body's translation is split between two animated nodes: "flight_origin" carries p_W rounded
+// to the grid 2^-10 m (exact in float32 for |p| < 2^14 m), "body" the remainder (|.| <= 2^-11 m,
+// so float32 rounds it by < 3e-11 m). Their sum is p_W at every key.
+constexpr double kOriginGrid = 1024.0;  // 1/m
+Eigen::Vector3d originGridPoint(const Eigen::Vector3d& p_W);
 
 // The GLB file's bytes, and the manifest's text.
 std::string flightGlb(const Scenario& s, const std::vector<ExportSample>& samples);

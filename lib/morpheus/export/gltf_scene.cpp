@@ -19,16 +19,8 @@ std::string armBetaNode(int i) { return "arm" + std::to_string(i) + "_beta"; }
 std::string rotorNode(int i, bool upper) { return "arm" + std::to_string(i) + (upper ? "_rotor_upper" : "_rotor_lower"); }
 std::string environmentNode(const std::string& object) { return "env_" + object; }
 
-Eigen::Vector3d flightOrigin(const std::vector<ExportSample>& samples) {
-  if (samples.empty()) return Eigen::Vector3d::Zero();
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
-  for (const auto& e : samples) {
-    const Eigen::Vector3d p(e.p_W[0], e.p_W[1], e.p_W[2]);
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  const Eigen::Vector3d mid = 0.5 * (lo + hi);
-  return (mid * 1024.0).array().round().matrix() / 1024.0;
+Eigen::Vector3d originGridPoint(const Eigen::Vector3d& p_W) {
+  return (p_W * kOriginGrid).array().round().matrix() / kOriginGrid;
 }
 
 namespace {
@@ -206,6 +198,7 @@ void addEnvironment(Builder& b, const Scenario& s, const std::vector<ExportSampl
 // The vehicle's nodes; returns the body node. Node ids of the animated stages in `alpha`, `beta`,
 // `rotors` (upper, lower per arm).
 struct VehicleNodes {
+  int origin = -1;
   int body = -1;
   std::array<int, 4> alpha{}, beta{};
   std::array<int, 8> rotors{};
@@ -247,6 +240,7 @@ VehicleNodes addVehicle(Builder& b, const Scenario& s, int origin) {
     return b.mesh(exportPartNames()[static_cast<std::size_t>(part)], *parts.at(static_cast<std::size_t>(part)), material);
   };
   VehicleNodes v;
+  v.origin = origin;
   v.body = b.node("body", origin, partMesh(kExportBody, kMatBody));
   const int outer = partMesh(kExportGimbalOuter, kMatOuter), inner = partMesh(kExportGimbalInner, kMatInner);
   const int rotor = partMesh(kExportRotor, kMatRotor);
@@ -300,13 +294,17 @@ std::vector<std::array<double, 8>> spinAngles(const std::vector<ExportSample>& s
 
 void addAnimation(Builder& b, const Scenario& s, const std::vector<ExportSample>& samples, const VehicleNodes& v) {
   if (samples.empty()) return;
-  const Eigen::Vector3d c = flightOrigin(samples);
-  std::vector<float> times, trans, rot;
+  std::vector<float> times, coarse, trans, rot;
   std::array<std::vector<float>, 4> alpha, beta;
   Eigen::Quaterniond prev = Eigen::Quaterniond::Identity();
   for (const auto& e : samples) {
     times.push_back(static_cast<float>(e.t));
-    for (int k = 0; k < 3; ++k) trans.push_back(static_cast<float>(e.p_W[k] - c[k]));
+    const Eigen::Vector3d p(e.p_W[0], e.p_W[1], e.p_W[2]);
+    const Eigen::Vector3d c = originGridPoint(p);  // exact in float32; p - c is exact in double
+    for (int k = 0; k < 3; ++k) {
+      coarse.push_back(static_cast<float>(c[k]));
+      trans.push_back(static_cast<float>(p[k] - c[k]));
+    }
     Eigen::Quaterniond q(e.q_WB[0], e.q_WB[1], e.q_WB[2], e.q_WB[3]);
     if (q.coeffs().dot(prev.coeffs()) < 0.0) q.coeffs() = -q.coeffs();  // continuous for interpolation
     prev = q;
@@ -319,6 +317,8 @@ void addAnimation(Builder& b, const Scenario& s, const std::vector<ExportSample>
   tinygltf::Animation a;
   a.name = "flight";
   const int input = b.floats(times, 1, -1, true);
+  // Both LINEAR: between keys their sum is the linear interpolant of p_W, as one channel's would be.
+  channel(b, a, input, coarse, 3, v.origin, "translation");
   channel(b, a, input, trans, 3, v.body, "translation");
   channel(b, a, input, rot, 4, v.body, "rotation");
   for (int i = 0; i < 4; ++i) {
@@ -345,11 +345,12 @@ std::string flightGlb(const Scenario& s, const std::vector<ExportSample>& sample
   b.at(root).matrix = {1, 0, 0, 0, 0, 0, -1, 0, 0, 1, 0, 0, 0, 0, 0, 1};
   addEnvironment(b, s, samples, root);
   const int origin = b.node("flight_origin", root);
-  setTranslation(b.at(origin), flightOrigin(samples));
   const VehicleNodes v = addVehicle(b, s, origin);
-  if (!samples.empty()) {  // the body at rest at the first sample, for a viewer without animation
+  if (!samples.empty()) {  // the vehicle at rest at the first sample, for a viewer without animation
     const ExportSample& e = samples.front();
-    setTranslation(b.at(v.body), Eigen::Vector3d(e.p_W[0], e.p_W[1], e.p_W[2]) - flightOrigin(samples));
+    const Eigen::Vector3d p(e.p_W[0], e.p_W[1], e.p_W[2]);
+    setTranslation(b.at(origin), originGridPoint(p));
+    setTranslation(b.at(v.body), p - originGridPoint(p));
     setRotation(b.at(v.body), Eigen::Quaterniond(e.q_WB[0], e.q_WB[1], e.q_WB[2], e.q_WB[3]).normalized());
   }
   addAnimation(b, s, samples, v);

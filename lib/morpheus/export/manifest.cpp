@@ -1,6 +1,7 @@
 // replay.json (docs/export.md "Manifest") and the export's files.
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "morpheus/export/export.hpp"
@@ -15,15 +16,20 @@ using json = nlohmann::json;
 
 json vec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+// Mesh files as absolute paths (the run directory may be anywhere; the GLB embeds the geometry).
+std::string absolute(const std::string& file) { return std::filesystem::absolute(file).lexically_normal().string(); }
+
 bool hasColumn(const ExportRunInfo& info, const std::string& c) {
   return std::find(info.csv_columns.begin(), info.csv_columns.end(), c) != info.csv_columns.end();
 }
+
+std::string partFile(const Scenario& s, int part) { return absolute(exportPartFile(s.output, part)); }
 
 json environment(const Scenario& s) {
   json env = json::array();
   for (const auto& m : s.world.meshes) {
     const Eigen::Quaterniond q = m.pose.q_WO.normalized();
-    env.push_back({{"node", environmentNode(m.name)}, {"object", m.name}, {"mesh_file", m.file},
+    env.push_back({{"node", environmentNode(m.name)}, {"object", m.name}, {"mesh_file", absolute(m.file)},
                    {"position_W", vec3(m.pose.position_W)}, {"quaternion_WM", {q.w(), q.x(), q.y(), q.z()}},
                    {"scale", vec3(m.scale)}});
   }
@@ -41,19 +47,18 @@ json environment(const Scenario& s) {
   return env;
 }
 
-json armNodes(const Scenario& s, int i, const std::string& body_file) {
-  (void)body_file;
+json armNodes(const Scenario& s, int i) {
   const std::string n = std::to_string(i + 1);
   const double off = s.vehicle.shapes.rotor_offset;
   json nodes = json::array();
-  nodes.push_back({{"node", armAlphaNode(i + 1)}, {"mesh_file", exportPartFile(s.output, kExportGimbalOuter)},
+  nodes.push_back({{"node", armAlphaNode(i + 1)}, {"mesh_file", partFile(s, kExportGimbalOuter)},
                    {"parent", "body"}, {"translation_B", vec3(s.vehicle.arm_positions[static_cast<std::size_t>(i)])},
                    {"axis", {0, 1, 0}}, {"drive", {{"angle", "alpha" + n}}}});
-  nodes.push_back({{"node", armBetaNode(i + 1)}, {"mesh_file", exportPartFile(s.output, kExportGimbalInner)},
+  nodes.push_back({{"node", armBetaNode(i + 1)}, {"mesh_file", partFile(s, kExportGimbalInner)},
                    {"parent", armAlphaNode(i + 1)}, {"axis", {1, 0, 0}}, {"drive", {{"angle", "beta" + n}}}});
   for (int j = 0; j < 2; ++j) {
     const bool upper = j == 0;
-    json r = {{"node", rotorNode(i + 1, upper)}, {"mesh_file", exportPartFile(s.output, kExportRotor)},
+    json r = {{"node", rotorNode(i + 1, upper)}, {"mesh_file", partFile(s, kExportRotor)},
               {"parent", armBetaNode(i + 1)}, {"translation", {0, 0, upper ? off : -off}},
               {"axis", {0, 0, upper ? 1 : -1}}, {"drive", {{"spin", "omega" + n + (upper ? "_upper" : "_lower")}}},
               {"animated", s.output.export_spin}};
@@ -63,26 +68,30 @@ json armNodes(const Scenario& s, int i, const std::string& body_file) {
 }
 
 json vehicle(const Scenario& s, const std::vector<ExportSample>& samples) {
-  const std::string body_file = exportPartFile(s.output, kExportBody);
+  const std::string body_file = partFile(s, kExportBody);
   json nodes = json::array();
+  (void)samples;
   nodes.push_back({{"node", "body"}, {"mesh_file", body_file}, {"parent", nullptr},
-                   {"translation_offset_W", vec3(flightOrigin(samples))},
-                   {"drive", {{"translation", {"px", "py", "pz"}}, {"rotation", {"qw", "qx", "qy", "qz"}}}}});
+                   {"drive", {{"translation", {"px", "py", "pz"}}, {"rotation", {"qw", "qx", "qy", "qz"}}}},
+                   {"translation_split",
+                    "in the glTF, p_W = translation(flight_origin) + translation(body): flight_origin holds p_W "
+                    "rounded to multiples of 1/1024 m (exact in float32), body the remainder; a viewer driving the "
+                    "body from the CSV sets flight_origin to zero and body to (px, py, pz)"}});
   for (int i = 0; i < 4; ++i) {
-    for (auto& n : armNodes(s, i, body_file)) nodes.push_back(n);
+    for (auto& n : armNodes(s, i)) nodes.push_back(n);
   }
   if (s.vehicle.tool.contact.enabled) {
-    nodes.push_back({{"node", "tool"}, {"mesh_file", exportPartFile(s.output, kExportTool)}, {"parent", "body"},
+    nodes.push_back({{"node", "tool"}, {"mesh_file", partFile(s, kExportTool)}, {"parent", "body"},
                      {"tip_B", vec3(s.vehicle.tool.contact.p_BT)}, {"tip_radius", s.vehicle.tool.contact.tip_radius}});
   }
   if (s.vehicle.camera.enabled) {
     const CameraParams& c = s.vehicle.camera;
-    nodes.push_back({{"node", "camera"}, {"mesh_file", exportPartFile(s.output, kExportCamera)}, {"parent", "body"},
+    nodes.push_back({{"node", "camera"}, {"mesh_file", partFile(s, kExportCamera)}, {"parent", "body"},
                      {"translation_B", vec3(c.p_BC)}, {"axis_B", vec3(c.axis_B)}, {"up_B", vec3(c.up_B)},
                      {"view_node", "camera_view"}, {"fov_x_rad", c.hfov}, {"fov_y_rad", c.vfov},
                      {"image_width", c.width}, {"image_height", c.height}});
   }
-  return {{"root", "body"}, {"parent_node", "flight_origin"}, {"nodes", nodes}};
+  return {{"root", "body"}, {"root_parent", "flight_origin"}, {"nodes", nodes}};
 }
 
 json columns(const Scenario& s, const ExportRunInfo& info) {
