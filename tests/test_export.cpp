@@ -256,3 +256,158 @@ INSTANTIATE_TEST_SUITE_P(Flights, ExportRoundTrip,
                                            "open_loop_manoeuvre", "conduit_collision"));
 
 }  // namespace
+
+namespace {
+
+nlohmann::json readJson(const fs::path& p) { return nlohmann::json::parse(morpheus::test::readFile(p)); }
+
+// The manifest against the file it describes and the run's CSV: every node it names exists in
+// the GLB under the parent it names, every column it names exists in the CSV, the environment
+// poses are the scenario's, times and status are the run's.
+void checkManifest(const ExportRun& run, bool expect_camera_target) {
+  const fs::path dir = run.dir.path();
+  const nlohmann::json m = readJson(dir / "replay.json");
+  const nlohmann::json summary = readJson(dir / "summary.json");
+  const Csv csv = readCsv(dir / "trajectory.csv");
+  Imported glb((dir / m.at("gltf").get<std::string>()).string());
+  EXPECT_EQ(m.at("format"), "morpheus-replay");
+  EXPECT_EQ(m.at("version"), 1);
+  EXPECT_EQ(m.at("scenario"), run.s.name);
+  EXPECT_EQ(m.at("csv"), "trajectory.csv");
+  EXPECT_EQ(m.at("summary"), "summary.json");
+  EXPECT_EQ(m.at("status"), summary.at("status"));
+  EXPECT_EQ(m.at("partial"), summary.at("partial"));
+  EXPECT_EQ(m.at("export_rate").get<double>(), run.s.output.export_rate);
+  EXPECT_EQ(m.at("samples").get<std::size_t>(), csv.rows.size());
+  EXPECT_EQ(m.at("times")[0].get<double>(), csv.at(0, "t"));
+  EXPECT_EQ(m.at("times")[1].get<double>(), csv.at(csv.rows.size() - 1, "t"));
+  EXPECT_NE(glb.node(m.at("root_node").get<std::string>()), nullptr);
+  ASSERT_EQ(m.at("environment").size(), run.s.world.meshes.size() + run.s.world.primitives.size());
+  for (std::size_t k = 0; k < run.s.world.meshes.size(); ++k) {
+    const nlohmann::json& e = m.at("environment")[k];
+    const MeshPlacement& mp = run.s.world.meshes[k];
+    EXPECT_NE(glb.node(e.at("node").get<std::string>()), nullptr) << e;
+    EXPECT_TRUE(fs::equivalent(e.at("mesh_file").get<std::string>(), mp.file)) << e;
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(e.at("position_W")[c].get<double>(), mp.pose.position_W[c]);
+    // The node's pose in the GLB is the scenario's placement (through the y-up root).
+    const Pose got = inW(glb.world(e.at("node").get<std::string>(), 0));
+    EXPECT_LE((got.p - mp.pose.position_W).norm(), kTolPos);
+    EXPECT_LE(angleBetween(got.R, mp.pose.q_WO.normalized().toRotationMatrix()), kTolRot);
+  }
+  const nlohmann::json& v = m.at("vehicle");
+  EXPECT_EQ(v.at("root"), "body");
+  EXPECT_EQ(glb.node("body")->mParent->mName.C_Str(), v.at("root_parent").get<std::string>());
+  std::size_t driven = 0;
+  for (const auto& n : v.at("nodes")) {
+    const std::string name = n.at("node");
+    const aiNode* node = glb.node(name);
+    ASSERT_NE(node, nullptr) << name;
+    if (!n.at("parent").is_null()) {
+      EXPECT_EQ(node->mParent->mName.C_Str(), n.at("parent").get<std::string>()) << name;
+    }
+    EXPECT_TRUE(fs::exists(n.at("mesh_file").get<std::string>())) << name;
+    if (!n.contains("drive")) continue;
+    for (const auto& [kind, cols] : n.at("drive").items()) {
+      for (const auto& c : cols.is_array() ? cols : nlohmann::json::array({cols})) {
+        EXPECT_GE(csv.col(c.get<std::string>()), 0) << name << " " << kind << " " << c;
+      }
+      ++driven;
+    }
+  }
+  EXPECT_EQ(driven, 2u + 4u * 4u);  // body (translation, rotation), per arm: alpha, beta, two rotors
+  const bool tool = run.s.vehicle.tool.contact.enabled, camera = run.s.vehicle.camera.enabled;
+  EXPECT_EQ(v.at("nodes").size(), 1u + 4u * 4u + (tool ? 1u : 0u) + (camera ? 1u : 0u));
+  EXPECT_EQ(!m.at("camera_target_W").is_null(), expect_camera_target);
+  if (expect_camera_target) {
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(m.at("camera_target_W")[c].get<double>(), run.s.camera_target.point_W[c]);
+  }
+  for (const auto& c : m.at("columns").at("plots")) EXPECT_GE(csv.col(c.get<std::string>()), 0) << c;
+  if (!m.at("columns").at("desired_path").is_null()) {
+    for (const auto& c : m.at("columns").at("desired_path")) EXPECT_GE(csv.col(c.get<std::string>()), 0) << c;
+  }
+}
+
+}  // namespace
+
+TEST(ExportManifest, CorkscrewNamesWhatTheFileAndCsvHold) {
+  const auto run = runExport("corkscrew");
+  ASSERT_EQ(run->result.exit_code, 0) << run->result.message;
+  checkManifest(*run, true);
+  const nlohmann::json m = readJson(run->dir.path() / "replay.json");
+  EXPECT_EQ(m.at("columns").at("plots"), nlohmann::json({"ep", "psi", "clearance", "cam_err"}));
+}
+
+TEST(ExportManifest, WaterTowerWithToolAndSpin) {
+  const auto run = runExport("water_tower", {"output.export_spin=true"});
+  ASSERT_LE(run->result.exit_code, 1) << run->result.message;
+  checkManifest(*run, run->s.vehicle.camera.enabled && run->s.camera_target.kind != CameraTarget::Kind::kNone);
+  Imported glb((run->dir.path() / "flight.glb").string());
+  ASSERT_NE(glb.channel(rotorNode(1, true)), nullptr);  // spin channels present
+  EXPECT_NE(glb.node("tool"), nullptr);
+}
+
+// A run stopped by a collision: the export keeps what was sampled, up to the stop, and says so.
+TEST(ExportManifest, CollisionRunIsMarkedPartial) {
+  const auto run = runExport("conduit_collision");
+  ASSERT_EQ(run->result.exit_code, 1);
+  ASSERT_TRUE(run->result.collision);
+  checkManifest(*run, false);
+  const nlohmann::json m = readJson(run->dir.path() / "replay.json");
+  EXPECT_EQ(m.at("status"), "collision");
+  EXPECT_EQ(m.at("partial"), true);
+  EXPECT_LT(m.at("times")[1].get<double>(), run->s.duration);
+}
+
+// Off: no export file, and an earlier run's export files are removed (nothing stale poses as
+// this run's).
+TEST(ExportOff, WritesNothingAndRemovesStaleExports) {
+  TempDir dir("morpheus_export_off");
+  for (const char* f : {"flight.glb", "replay.json", "flight.glb.partial"}) std::ofstream(dir.path() / f) << "stale";
+  const Scenario s = loadScenario(kScenarios + "hover.yaml", {"duration=0.2"});
+  EXPECT_FALSE(s.output.export_gltf);
+  EXPECT_TRUE(s.output.export_parts.empty());  // off: no part mesh loaded
+  RunOptions opt;
+  opt.out_dir = dir.path().string();
+  ASSERT_EQ(runScenario(s, opt).exit_code, 0);
+  for (const char* f : {"flight.glb", "replay.json", "flight.glb.partial"}) EXPECT_FALSE(fs::exists(dir.path() / f)) << f;
+  EXPECT_FALSE(readJson(dir.path() / "summary.json").contains("export"));
+}
+
+// Bad keys are bad input naming file:line:column.
+TEST(ExportKeys, StrictErrors) {
+  const std::string hover = kScenarios + "hover.yaml";
+  auto message = [&](const std::vector<std::string>& sets) {
+    try {
+      loadScenario(hover, sets);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message({"output.export=true", "output.export_rate=30"}).find("output.export_rate"), std::string::npos);
+  EXPECT_NE(message({"output.export=true", "output.export_rate=30"}).find("--set output.export_rate=30"), std::string::npos);
+  EXPECT_NE(message({"output.export=yes"}).find("output.export"), std::string::npos);
+  EXPECT_NE(message({"output.export_rate=0"}).find("output.export_rate"), std::string::npos);
+  EXPECT_NE(message({"output.export=true", "output.export_meshes=/nonexistent"}).find("body.glb"), std::string::npos);
+  EXPECT_NE(message({"output.exprot=true"}).find("exprot"), std::string::npos);
+  // 1000 Hz keys over 20000 s cannot be told apart in float32 (spacing 2e-3 s there).
+  EXPECT_NE(message({"output.export=true", "output.export_rate=1000", "duration=20000"}).find("float32"), std::string::npos);
+  EXPECT_EQ(message({"output.export=true", "output.export_rate=100"}), "no error");
+  // In a file: file:line:column of the key.
+  TempDir dir("morpheus_export_keys");
+  std::string text = morpheus::test::readFile(hover);
+  const std::string anchor = "  log_rate: 100\n";
+  ASSERT_NE(text.find(anchor), std::string::npos);
+  text.replace(text.find(anchor), anchor.size(), anchor + "  export: true\n  export_rate: 30\n");
+  const fs::path file = dir.path() / "bad_export.yaml";
+  std::ofstream(file) << text;
+  fs::copy(kScenarios + "vehicles", dir.path() / "vehicles", fs::copy_options::recursive);
+  std::string what;
+  try {
+    loadScenario(file.string());
+  } catch (const InputError& e) {
+    what = e.what();
+  }
+  const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(text.find("export_rate")), '\n'));
+  EXPECT_NE(what.find("bad_export.yaml:" + std::to_string(line) + ":16"), std::string::npos) << what;
+}

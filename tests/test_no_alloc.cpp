@@ -12,6 +12,7 @@
 
 #include <unistd.h>
 
+#include "morpheus/export/recorder.hpp"
 #include "morpheus/io/output.hpp"
 #include "morpheus/scenario/scenario.hpp"
 #include "morpheus/sim/simulation.hpp"
@@ -199,4 +200,27 @@ TEST(NoAllocation, WorldContactAndCameraTicks) {
   WorldSeen seen;
   EXPECT_EQ(worldAllocationsPerRun(c, 4000, 4000, seen), 0);
   EXPECT_GT(seen.collision_samples, 0) << "no collision in the counted ticks (test vacuous)";
+}
+
+// The trajectory export's per-tick hook (export/recorder.hpp): every sample of a whole run goes
+// into the buffer reserved at construction, the last tick included, without touching the heap.
+TEST(NoAllocation, ExportRecorderSamplesWholeRun) {
+  Scenario s = loadScenario(kScenarios + "hover.yaml", {"output.export=true", "output.export_rate=100", "duration=1.003"});
+  Simulation sim(s);
+  FlightRecorder rec(s);
+  const long n = s.numTicks();
+  g_allocations = 0;
+  g_counting = true;
+  for (long k = 0;; ++k) {
+    ASSERT_TRUE(sim.prepareTick());
+    rec.atTick(k, k == n, sim.time(), sim.state());
+    if (k == n) break;
+    ASSERT_TRUE(sim.integrateTick());
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+  // 0, 0.01, ..., 1.0 and the last tick 1.003: every multiple of 10 ticks and the end, once each.
+  ASSERT_EQ(rec.samples().size(), 102u);
+  EXPECT_EQ(rec.samples().back().t, 1.003);
+  EXPECT_EQ(rec.samples()[100].t, 1.0);
 }
