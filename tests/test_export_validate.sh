@@ -36,5 +36,9 @@ for scenario in "$src"/scenarios/*.yaml; do
   fi
   files+=("$tmp/$name/flight.glb")
 done
+# The rotor spin channels too (output.export_spin), on the flight with the tool.
+"$sim" "$src/scenarios/water_tower.yaml" --out "$tmp/water_tower_spin" --set output.export=true \
+  --set output.export_spin=true --quiet >"$tmp/spin.log" 2>&1 || [ $? -le 1 ] || { cat "$tmp/spin.log" >&2; exit 1; }
+files+=("$tmp/water_tower_spin/flight.glb")
 echo "validating ${#files[@]} exports"
 node "$src/tools/gltf/validate.mjs" "${files[@]}"
