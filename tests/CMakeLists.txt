@@ -91,3 +91,13 @@ add_test(NAME BatchScenariosBaseline
          COMMAND $<TARGET_FILE:morpheus-sim> batch ${PROJECT_SOURCE_DIR}/scenarios --jobs 2 --quiet
                  --baseline ${PROJECT_SOURCE_DIR}/tests/baseline/scenarios.json --out ${CMAKE_CURRENT_BINARY_DIR}/batch_scenarios)
 set_tests_properties(BatchJunitSchema BatchScenariosBaseline PROPERTIES LABELS "cluster")
+# The trajectory export (docs/export.md): every shipped scenario's flight.glb passes the Khronos
+# glTF-Validator (node, tools/gltf) with 0 errors; re-imported with assimp, node poses equal the CSV.
+add_test(NAME ExportValidates COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_export_validate.sh
+  $<TARGET_FILE:morpheus-sim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(ExportValidates PROPERTIES LABELS "browser")
+add_executable(morpheus_export_tests test_export.cpp)
+target_compile_options(morpheus_export_tests PRIVATE ${MORPHEUS_WARNINGS})
+target_link_libraries(morpheus_export_tests PRIVATE morpheus GTest::gtest_main assimp::assimp nlohmann_json::nlohmann_json)
+target_compile_definitions(morpheus_export_tests PRIVATE MORPHEUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(morpheus_export_tests DISCOVERY_TIMEOUT 60)

@@ -16,6 +16,7 @@
 #include <sched.h>
 #include <signal.h>
 
+#include "morpheus/export/export.hpp"
 #include "morpheus/io/output.hpp"
 #include "morpheus/sim/metrics.hpp"
 #include "morpheus/sim/run.hpp"
@@ -440,6 +441,7 @@ struct Run::Impl {
   long n_ticks, every;
   bool writer_thread;
   std::unique_ptr<CsvWriter> csv;
+  std::unique_ptr<FlightRecorder> recorder;  // output.export (with an output directory)
   Metrics metrics;
   std::optional<Progress> progress;
   LoopOutcome out;
@@ -457,6 +459,7 @@ Run::Impl::Impl(const Scenario& scenario, const RunOptions& options)
     csv = std::make_unique<CsvWriter>(opt.out_dir + "/trajectory.csv", csvColumns(s), writer_thread);
   }
   if (opt.rows) opt.rows->reserve(opt.rows->size() + static_cast<std::size_t>(rows) * csvColumns(s).size());
+  if (s.output.export_gltf && !opt.out_dir.empty()) recorder = std::make_unique<FlightRecorder>(s);
   metrics.updateState(sim.time(), sim.state());
   progress.emplace(s, opt.progress, wall0);
 }
@@ -487,6 +490,7 @@ bool Run::Impl::tick(const ExternalCommand& external) {
   out.stopped_by = stopRequest(opt);
   const bool last = k == n_ticks || out.stopped_by != 0;
   if (k % every == 0 || last) logRow();
+  if (recorder) recorder->atTick(k, last || out.collided, sim.time(), sim.state());
   if (last || out.collided) return false;
   if (!sim.integrateTick()) {
     if (!sim.integrator().stopped()) {
@@ -496,6 +500,7 @@ bool Run::Impl::tick(const ExternalCommand& external) {
     // Stopped inside the tick: the state is still tick k's, which gets its row.
     out.stopped_by = stopRequest(opt);
     if (k % every != 0) logRow();
+    if (recorder) recorder->atTick(k, true, sim.time(), sim.state());
     return false;
   }
   metrics.updateState(sim.time(), sim.state());
@@ -511,6 +516,7 @@ void Run::Impl::finishEarly() {
   sim.sampleContact();
   sim.sampleCamera();
   logRow();
+  if (recorder) recorder->atTick(sim.tick(), true, sim.time(), sim.state());
   ended = true;
 }
 
@@ -591,6 +597,11 @@ RunResult Run::Impl::finish() {
   j["expectations"] = checkExpectations(s, sim, metrics, completed, result);
   if (completed && result.exit_code == 1) j["status"] = "expectation_failed";
 
+  if (recorder) {
+    j["export"] = {{"gltf", kFlightGlb}, {"manifest", kReplayJson}, {"samples", recorder->samples().size()}};
+    writeExportPartial(s, *recorder, {j["status"], j["partial"], csv ? csvColumns(s) : std::vector<std::string>{}},
+                       opt.out_dir);
+  }
   // Text that is not UTF-8 (a file name, say) is written with U+FFFD in its place, never thrown.
   result.summary = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
   if (opt.out_dir.empty()) return result;
@@ -598,6 +609,7 @@ RunResult Run::Impl::finish() {
   writePartialFile(summary, result.summary);
   const StopSignalsBlocked blocked;
   if (csv) csv->commit();
+  if (recorder) commitExport(opt.out_dir);
   commitFile(summary);
   return result;
 }
