@@ -210,7 +210,7 @@ TEST(NoAllocation, StepperTicks) {
   std::vector<double> rows;
   RunOptions opt;
   opt.rows = &rows;
-  Run run(s, opt);
+  morpheus::Run run(s, opt);  // qualified: a TEST body sees testing::Test::Run
   WrenchCommand w;
   w.f_B.z() = s.vehicle.mass * 9.81;
   for (int k = 0; k < 100; ++k) run.step();
