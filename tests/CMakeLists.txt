@@ -59,3 +59,4 @@ add_test(NAME PlotFigures COMMAND ${MORPHEUS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOUR
 # closed (or open only at its documented ends), consistently oriented and to size (docs/meshes.md).
 add_test(NAME MeshesReproducible
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/make_meshes.py --check)
+add_subdirectory(cluster)

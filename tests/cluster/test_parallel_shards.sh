@@ -1,0 +1,22 @@
+#!/bin/bash
+# Issue 13, must show 2 (GNU parallel): the batch split into 3 shards run by GNU parallel as
+# separate processes (tools/parallel/batch_parallel.sh), merged, equals one unsharded batch
+# (tools/batch_compare.py: runs, parameters, statuses, exit codes, metrics; timing columns excluded).
+. "$(dirname "$0")/common.sh"
+command -v parallel >/dev/null || fail "GNU parallel is missing (Debian package 'parallel': tools/setup.sh)"
+WORK=$(mktemp -d "${TMPDIR:-/tmp}/morpheus_parallel.XXXXXX")
+trap 'rm -rf "$WORK"' EXIT
+
+reference_batch "$WORK/ref"
+code=0
+"$SRC/tools/parallel/batch_parallel.sh" --shards "$SHARDS" --jobs 2 --out "$WORK/par" --sim "$SIM" \
+  -- "${BATCH_ARGS[@]}" || code=$?
+[ "$code" -eq 1 ] || fail "batch_parallel.sh exited $code (expected 1, the merge of failing runs)"
+[ "$(wc -l <"$WORK/par/parallel.joblog")" -eq $((SHARDS + 1)) ] || fail "parallel did not run $SHARDS shards"
+# separate processes: each shard's own summary holds only its share of the runs
+for ((k = 0; k < SHARDS; k++)); do
+  n=$(($(wc -l <"$WORK/par/shard-$k/batch.csv") - 1))
+  [ "$n" -ge 3 ] && [ "$n" -le 4 ] || fail "shard $k holds $n runs (expected 3 or 4 of 11)"
+done
+check_merged "$WORK/ref" "$WORK/par/merged"
+echo "PASS: $SHARDS shards under GNU parallel merged equal the unsharded batch"
