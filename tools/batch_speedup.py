@@ -9,13 +9,15 @@ that a drift in the machine's load hits both alike), at least 3 rounds each, eac
 temporary directory. Checks that every round's batch.csv equals the first one's except the timing
 columns (tools/batch_compare.py), that the batch has >= 8 runs of >= 2 s of flight each, and
 prints each round's wall time with the 1-minute load average before it, the medians and the
-speed-up median(t_1)/median(t_J). Also prints the sum of the runs' own wall times (batch.csv),
+speed-up median(t_1)/median(t_J), and each batch's CPU time (user + system of the batch
+process and its children) over its wall time: the cores it actually got. Also prints the sum of the runs' own wall times (batch.csv),
 so that the time outside the runs (process start, loading, writing the summary) is visible.
 Exit 1 when the metrics differ. A benchmark script, not a test: it asserts no timing.
 """
 import argparse
 import csv
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -32,12 +34,15 @@ import batch_compare  # noqa: E402
 def run_batch(sim, paths, jobs, extra, out):
     cmd = [sim, "batch", *paths, "--jobs", str(jobs), "--out", out, "--quiet", *extra]
     load = os.getloadavg()[0]
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
     if proc.returncode not in (0, 1) or not os.path.exists(os.path.join(out, "batch.csv")):
         sys.exit(f"batch_speedup: {' '.join(cmd)} exited {proc.returncode}:\n{proc.stderr}")
-    return wall, load
+    return wall, load, cpu
 
 
 def run_stats(out):
@@ -78,11 +83,12 @@ def measure(args, extra, tmp):
         order = (1, args.jobs) if r % 2 == 0 else (args.jobs, 1)
         for jobs in order:
             out = os.path.join(tmp, f"r{r}_j{jobs}")
-            wall, load = run_batch(args.sim, args.paths, jobs, extra, out)
+            wall, load, cpu = run_batch(args.sim, args.paths, jobs, extra, out)
             n, min_dur, run_walls = run_stats(out)
             times[jobs].append(wall)
             inside = f", runs' own wall sum {run_walls:.2f} s" if run_walls is not None else ""
-            print(f"round {r + 1} --jobs {jobs}: {wall:.2f} s (load {load:.2f} before){inside}")
+            print(f"round {r + 1} --jobs {jobs}: {wall:.2f} s wall, {cpu:.2f} s CPU "
+                  f"(CPU/wall {cpu / wall:.2f}; load {load:.2f} before){inside}")
             if ref is None:
                 ref = out
                 if n < 8 or (min_dur is not None and min_dur < 2.0):

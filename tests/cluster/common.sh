@@ -1,3 +1,4 @@
+# shellcheck shell=bash disable=SC2034 # sourced: SHARDS, PY used by the tests
 # Shared by the cluster tests (sourced): the reference batch and the comparison.
 #   SIM: the morpheus-sim binary; SRC: the source tree; WORK: this test's temporary directory.
 # The batch: the test sweep (10 runs: a kp grid x 5 draws, mixed pass/fail) and the hover scenario,

@@ -16,7 +16,7 @@ code=0
 # separate processes: each shard's own summary holds only its share of the runs
 for ((k = 0; k < SHARDS; k++)); do
   n=$(($(wc -l <"$WORK/par/shard-$k/batch.csv") - 1))
-  [ "$n" -ge 3 ] && [ "$n" -le 4 ] || fail "shard $k holds $n runs (expected 3 or 4 of 11)"
+  if [ "$n" -lt 3 ] || [ "$n" -gt 4 ]; then fail "shard $k holds $n runs (expected 3 or 4 of 11)"; fi
 done
 check_merged "$WORK/ref" "$WORK/par/merged"
 echo "PASS: $SHARDS shards under GNU parallel merged equal the unsharded batch"
