@@ -5,6 +5,7 @@
 # equals one unsharded batch. Every daemon is stopped by its pid file on exit, pass or fail.
 . "$(dirname "$0")/common.sh"
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/morpheus_slurm.XXXXXX")
+chmod 755 "$WORK" # munged runs as user munge and must reach WORK/cluster/munge
 CLUSTER=$WORK/cluster
 stop_cluster() {
   "$SRC/tools/slurm/private_cluster.sh" stop "$CLUSTER" || true

@@ -119,6 +119,8 @@ cmd_start() {
   mkdir -p "$dir"
   dir=$(cd "$dir" && pwd)
   chmod 755 "$dir" # the munge user must traverse it to its own subdirectory
+  runuser -u munge -- test -x "$dir" ||
+    die "user munge cannot reach $dir (a parent directory is not searchable by others: chmod o+x it)"
   mkdir -p "$dir/state" "$dir/spool" "$dir/run" "$dir/log"
   host=$(hostname -s)
   read -r -a ports <<<"$(free_ports)"
