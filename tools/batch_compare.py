@@ -7,7 +7,7 @@ A and B are batch output directories (or batch.csv files). Equal means: the same
 same rows in the same order, every cell byte for byte (runs, sweep indices, parameters, statuses,
 exit codes, metrics), except the columns that measure the machine rather than the simulation:
 wall time and real-time factor (and any column matching --ignore). batch.json is compared the same
-way, key by key with those keys dropped. Exit 0 when equal, 1 with each difference listed.
+way, key by key with those keys dropped (and each run's `dir`, the place of its outputs). Exit 0 when equal, 1 with each difference listed.
 Used by the cluster tests (tests/cluster/) and tools/batch_speedup.py.
 """
 import argparse
@@ -17,9 +17,10 @@ import os
 import re
 import sys
 
-# Columns/keys that depend on the machine and the moment, not on the simulation.
-DEFAULT_IGNORE = [r"wall", r"(^|_)rtf($|_)", r"real_time_factor", r"elapsed", r"host",
-                  r"(^|_)(dir|path|out)$"]
+# Columns/keys that depend on the machine and the moment, not on the simulation (wall time,
+# real-time factor), and batch.json's per-run `dir`: where the run's outputs are, which after a merge
+# is the shard's directory.
+DEFAULT_IGNORE = [r"^wall_time$", r"^real_time_factor$", r"^dir$"]
 
 
 def summary_path(arg, name):
@@ -75,7 +76,9 @@ def compare_json(a, b, ignore):
         return []
     ra, rb = ja.get("runs", ja), jb.get("runs", jb)
     if isinstance(ra, list) and isinstance(rb, list):
-        out = [f"batch.json run {n}: {x} != {y}" for n, (x, y) in enumerate(zip(ra, rb)) if x != y]
+        out = [f"batch.json run {n} key {k!r}: {x.get(k)!r} != {y.get(k)!r}"
+               for n, (x, y) in enumerate(zip(ra, rb)) if x != y
+               for k in sorted(set(x) | set(y)) if x.get(k) != y.get(k)]
         if len(ra) != len(rb):
             out.append(f"batch.json: {len(ra)} runs != {len(rb)}")
         if out:
