@@ -45,7 +45,7 @@ def main():
     for c in params + args.metrics:
         if c not in head:
             sys.exit(f"sweep_figure: no column {c!r} in {args.csv} (columns: {', '.join(head)})")
-    passed = [r["status"] == "passed" for r in rows]
+    passed = [r["status"] == "ok" for r in rows]  # batch.csv: ok, expectation_failed, collision, failed
     k, n = sum(passed), len(rows)
     lo, hi = wilson(k, n)
     print(f"sweep_figure: {k}/{n} passed = {k / n:.3f}, Wilson 95 % interval [{lo:.3f}, {hi:.3f}]")
