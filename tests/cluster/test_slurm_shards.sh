@@ -6,6 +6,11 @@
 . "$(dirname "$0")/common.sh"
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/morpheus_slurm.XXXXXX")
 chmod 755 "$WORK" # munged runs as user munge and must reach WORK/cluster/munge
+if ! runuser -u munge -- test -x "$WORK"; then # a TMPDIR under a private (0700) directory
+  rmdir "$WORK"
+  WORK=$(mktemp -d /tmp/morpheus_slurm.XXXXXX)
+  chmod 755 "$WORK"
+fi
 CLUSTER=$WORK/cluster
 stop_cluster() {
   "$SRC/tools/slurm/private_cluster.sh" stop "$CLUSTER" || true
