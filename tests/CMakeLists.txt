@@ -101,3 +101,6 @@ target_compile_options(morpheus_export_tests PRIVATE ${MORPHEUS_WARNINGS})
 target_link_libraries(morpheus_export_tests PRIVATE morpheus GTest::gtest_main assimp::assimp nlohmann_json::nlohmann_json)
 target_compile_definitions(morpheus_export_tests PRIVATE MORPHEUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(morpheus_export_tests DISCOVERY_TIMEOUT 60)
+
+# Sharded batches under GNU parallel and a private Slurm (tests/cluster/, docs/cluster.md).
+add_subdirectory(cluster)
