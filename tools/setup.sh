@@ -31,3 +31,7 @@ fi
 
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j"$(nproc)"
+
+# The browser viewer (tools/viewer: three.js, esbuild, playwright-core from the committed lockfile;
+# node 20 + npm from the machine, never Debian's npm): install and bundle into tools/viewer/dist.
+if command -v npm >/dev/null; then (cd tools/viewer && npm ci --no-audit --no-fund && npm run build); else echo "setup: npm missing: the viewer (tools/view, tools/render_frames) is not built" >&2; fi

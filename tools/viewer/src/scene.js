@@ -1,0 +1,128 @@
+// The scene graph, in the world frame W (z up, metres): the environment, the vehicle's articulated
+// parts (body -> armi_alpha -> armi_beta -> rotors, tool, camera), the paths and the camera target.
+// Mesh files are glTF y-up, (X,Y,Z)_gltf = (x, z, -y): each loaded mesh sits under a +90 deg
+// rotation about x, which maps it back to z up.
+import * as THREE from 'three';
+import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
+import { basename } from './data.js';
+
+THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
+const GLTF_TO_ZUP = new THREE.Quaternion().setFromAxisAngle(new THREE.Vector3(1, 0, 0), Math.PI / 2);
+export const TARGET_COLOUR = 0xff00ff;   // the camera target's marker: pure magenta, unlit
+
+const loader = new GLTFLoader();
+const cache = new Map();
+
+async function loadGltf(url) {
+  if (!cache.has(url)) cache.set(url, loader.loadAsync(url));
+  return cache.get(url);
+}
+
+// A mesh file as a z-up group; a missing or broken file gives a placeholder and a warning.
+async function meshGroup(file, warn, placeholderSize = 0.05) {
+  const g = new THREE.Group();
+  const url = `/meshes/${encodeURIComponent(basename(file))}`;
+  try {
+    const gltf = await loadGltf(url);
+    const inner = gltf.scene.clone(true);
+    inner.quaternion.copy(GLTF_TO_ZUP);
+    g.add(inner);
+  } catch (e) {
+    warn(`mesh ${file}: cannot load ${url} (${e.message || e}); shown as a red box`);
+    g.add(new THREE.Mesh(new THREE.BoxGeometry(placeholderSize, placeholderSize, placeholderSize), new THREE.MeshBasicMaterial({ color: 0xff0000, wireframe: true })));
+  }
+  return g;
+}
+
+function primitive(p) {
+  const mat = new THREE.MeshStandardMaterial({ color: 0x9a9a8a, roughness: 0.9 });
+  let geo;
+  if (p.type === 'box') geo = new THREE.BoxGeometry(...p.size);
+  else if (p.type === 'sphere') geo = new THREE.SphereGeometry(p.radius, 32, 16);
+  else if (p.type === 'cylinder') geo = new THREE.CylinderGeometry(p.radius, p.radius, p.length, 48).rotateX(Math.PI / 2);
+  else if (p.type === 'plane') geo = new THREE.PlaneGeometry(40, 40);
+  else return null;
+  const m = new THREE.Mesh(geo, mat);
+  placeWorld(m, p.position, p.quaternion);
+  return m;
+}
+
+function placeWorld(obj, position, quat) {
+  if (position) obj.position.set(...position);
+  if (quat) obj.quaternion.set(quat[1], quat[2], quat[3], quat[0]);
+}
+
+export async function buildEnvironment(manifest, warn) {
+  const env = new THREE.Group();
+  env.name = 'environment';
+  for (const e of manifest.environment || []) {
+    const g = await meshGroup(e.mesh_file, warn, 0.5);
+    g.name = e.node;
+    placeWorld(g, e.position_W, e.quaternion_WM);
+    if (e.scale) g.scale.set(...[].concat(e.scale, e.scale, e.scale).slice(0, 3));
+    env.add(g);
+  }
+  for (const p of manifest.primitives || []) {
+    const m = primitive(p);
+    if (m) { m.name = p.name; env.add(m); } else warn(`primitive ${p.name}: unknown type ${p.type}`);
+  }
+  return env;
+}
+
+// The vehicle: one THREE.Group per manifest node, its mesh as a child; returns name -> group.
+export async function buildVehicle(manifest, warn) {
+  const nodes = new Map();
+  for (const n of manifest.vehicle.nodes) {
+    const g = new THREE.Group();
+    g.name = n.node;
+    g.userData.spec = n;
+    const t = n.translation_B ?? n.translation;
+    if (t) g.position.set(...t);
+    if (n.mesh_file) g.add(await meshGroup(n.mesh_file, warn));
+    nodes.set(n.node, g);
+  }
+  for (const n of manifest.vehicle.nodes) {
+    const parent = n.parent ? nodes.get(n.parent) : null;
+    if (n.parent && !parent) warn(`replay manifest: node ${n.node}'s parent ${n.parent} is not a node`);
+    if (parent) parent.add(nodes.get(n.node));
+  }
+  return nodes;
+}
+
+export function targetMarker(p_W, radius = 0.02) {
+  const m = new THREE.Mesh(new THREE.SphereGeometry(radius, 24, 12),
+    new THREE.MeshBasicMaterial({ color: TARGET_COLOUR, depthTest: false, depthWrite: false }));
+  m.renderOrder = 10;   // drawn over the post it sits inside
+  m.name = 'camera_target';
+  m.position.set(...p_W);
+  return m;
+}
+
+export function pathLine(xs, ys, zs, colour, dashed) {
+  const pts = new Float32Array(xs.length * 3);
+  for (let i = 0; i < xs.length; ++i) pts.set([xs[i], ys[i], zs[i]], 3 * i);
+  const geo = new THREE.BufferGeometry();
+  geo.setAttribute('position', new THREE.BufferAttribute(pts, 3));
+  const mat = dashed ? new THREE.LineDashedMaterial({ color: colour, dashSize: 0.1, gapSize: 0.06 }) : new THREE.LineBasicMaterial({ color: colour });
+  const line = new THREE.Line(geo, mat);
+  if (dashed) line.computeLineDistances();
+  return line;
+}
+
+// The body camera as a THREE.PerspectiveCamera child of the body. The model (model/camera.cpp):
+// z_C = axis, x_C = axis x up (image right), y_C = x_C x z_C (image up); u = W/2 + f_u x/z,
+// v = H/2 - f_v y/z with f_u = (W/2)/tan(hfov/2), f_v = (H/2)/tan(vfov/2), independently. three.js
+// looks along -z with y up and maps NDC to the viewport, so its basis is [x_C, y_C, -z_C], fov =
+// vfov and aspect = tan(hfov/2)/tan(vfov/2) — not W/H, which would give square pixels and a
+// horizontal field of view other than hfov when hfov, vfov and W:H disagree (1.2, 0.9, 640:480 do).
+export function bodyCamera(spec) {
+  const cam = new THREE.PerspectiveCamera(THREE.MathUtils.radToDeg(spec.vfov),
+    Math.tan(spec.hfov / 2) / Math.tan(spec.vfov / 2), 0.02, 500);
+  const z = new THREE.Vector3(...spec.axis_B).normalize();
+  const x = new THREE.Vector3().crossVectors(z, new THREE.Vector3(...spec.up_B)).normalize();
+  const y = new THREE.Vector3().crossVectors(x, z);
+  cam.quaternion.setFromRotationMatrix(new THREE.Matrix4().makeBasis(x, y, z.clone().negate()));
+  cam.position.set(...spec.p_BC);
+  cam.name = 'body_camera';
+  return cam;
+}
