@@ -59,3 +59,23 @@ add_test(NAME PlotFigures COMMAND ${MORPHEUS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOUR
 # closed (or open only at its documented ends), consistently oriented and to size (docs/meshes.md).
 add_test(NAME MeshesReproducible
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/make_meshes.py --check)
+
+# The browser viewer (tools/viewer, tools/view, tools/render_frames; docs/viewer.md): node and the
+# npm packages from tools/setup.sh (npm ci in tools/viewer), Debian's chromium. ViewerBundle
+# rebuilds the bundle from the sources first; the two browser tests share one Chromium at a time.
+find_program(MORPHEUS_NODE node)
+if(NOT MORPHEUS_NODE)
+  set(MORPHEUS_NODE "node-not-found-install-nodejs-20")
+endif()
+add_test(NAME ViewerBundle COMMAND ${MORPHEUS_NODE} ${PROJECT_SOURCE_DIR}/tools/viewer/build.mjs)
+foreach(viewer_test Replay FirstPerson)
+  string(REGEX REPLACE "([a-z])([A-Z])" "\\1_\\2" viewer_file "${viewer_test}")
+  string(TOLOWER "${viewer_file}" viewer_file)
+  add_test(NAME Viewer${viewer_test}
+           COMMAND ${MORPHEUS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/viewer/test_${viewer_file}.mjs
+                   --sim $<TARGET_FILE:morpheus-sim> --repo ${PROJECT_SOURCE_DIR}
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/viewer_${viewer_file})
+  set_tests_properties(Viewer${viewer_test} PROPERTIES LABELS "browser" FIXTURES_REQUIRED viewer_bundle
+                       RESOURCE_LOCK chromium TIMEOUT 300)
+endforeach()
+set_tests_properties(ViewerBundle PROPERTIES LABELS "browser" FIXTURES_SETUP viewer_bundle)

@@ -235,7 +235,9 @@ function worldPose(obj) {
   obj.updateWorldMatrix(true, false);
   const p = new THREE.Vector3(), q = new THREE.Quaternion(), s = new THREE.Vector3();
   obj.matrixWorld.decompose(p, q, s);
-  return { p: p.toArray(), q: [q.w, q.x, q.y, q.z] };
+  const e = obj.matrixWorld.elements;   // column-major
+  const R = [[e[0], e[4], e[8]], [e[1], e[5], e[9]], [e[2], e[6], e[10]]];
+  return { p: p.toArray(), q: [q.w, q.x, q.y, q.z], R };
 }
 
 // The test API (tests/viewer/*.mjs, tools/render_frames).

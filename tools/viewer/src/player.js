@@ -25,6 +25,19 @@ function spinAngles(ts, omega) {
   return a;
 }
 
+// Exact slerp, q0 <- slerp(q0, q1, s). (three.js's Quaternion.slerp switches to a normalised lerp
+// below 3.6 deg, which is what consecutive rows are apart: 6e-7 off at 20 Hz in the corkscrew.)
+// The angle between the 4-vectors from atan2(|q1 - q0|, |q1 + q0|), well conditioned near 0.
+export function slerp(q0, q1, s) {
+  if (q0.dot(q1) < 0) q1.set(-q1.x, -q1.y, -q1.z, -q1.w);
+  const d = Math.hypot(q1.x - q0.x, q1.y - q0.y, q1.z - q0.z, q1.w - q0.w);
+  const a = Math.hypot(q1.x + q0.x, q1.y + q0.y, q1.z + q0.z, q1.w + q0.w);
+  const th = 2 * Math.atan2(d, a);
+  const k0 = th < 1e-9 ? 1 - s : Math.sin((1 - s) * th) / Math.sin(th);
+  const k1 = th < 1e-9 ? s : Math.sin(s * th) / Math.sin(th);
+  return q0.set(k0 * q0.x + k1 * q1.x, k0 * q0.y + k1 * q1.y, k0 * q0.z + k1 * q1.z, k0 * q0.w + k1 * q1.w).normalize();
+}
+
 export class Player {
   constructor(csv, nodes, warn) {
     this.csv = csv;
@@ -60,8 +73,10 @@ export class Player {
       if (d.translation) g.position.set(...d.translation.map((c) => lerp(D[c], i, s)));
       if (d.rotation) {
         const [w, x, y, z] = d.rotation.map((c) => D[c]);
-        this.q0.set(x[i], y[i], z[i], w[i]);
-        if (s > 0) { this.q1.set(x[i + 1], y[i + 1], z[i + 1], w[i + 1]); this.q0.slerp(this.q1, s); }
+        // The logged quaternion is unit only to the integrator's tolerance (|q| - 1 ~ 1e-11): the
+        // attitude is R(q / |q|), as the simulator's rotationWB takes it.
+        this.q0.set(x[i], y[i], z[i], w[i]).normalize();
+        if (s > 0) slerp(this.q0, this.q1.set(x[i + 1], y[i + 1], z[i + 1], w[i + 1]).normalize(), s);
         g.quaternion.copy(this.q0);
       }
       if (d.angle) {
