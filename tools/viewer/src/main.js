@@ -1,10 +1,11 @@
 // The replay page. URL parameters: run=SUBDIR (a run inside a served batch directory), mode=camera
 // (only the body camera's view, at the camera's image size, for tools/render_frames), t=SECONDS,
+// view=follow|orbit|chase|camera (the main view's camera), xray=1 (see-through environment),
 // marker=0|1 (the camera target's magenta marker; default on).
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { ViewerError, fetchJson, fetchText, parseCsv, synthManifest, cameraSpec } from './data.js';
-import { buildEnvironment, buildVehicle, targetMarker, pathLine, bodyCamera } from './scene.js';
+import { buildEnvironment, buildVehicle, loadFlight, targetMarker, pathLine, bodyCamera } from './scene.js';
 import { Player } from './player.js';
 import { Plots } from './plots.js';
 
@@ -48,7 +49,7 @@ async function loadRun(index, dir) {
   if (!manifest) manifest = synth;
   else manifest.primitives = manifest.primitives ?? synth.primitives;
   if (summary.partial) warn(`the run is partial (status "${summary.status}"): it ends at t = ${summary.simulated_time} s`);
-  return { summary, manifest, csv, dir };
+  return { summary, manifest, csv, dir, files };
 }
 
 function lights(scene) {
@@ -58,15 +59,35 @@ function lights(scene) {
   scene.add(sun);
 }
 
+// The environment and the vehicle: from the run's flight.glb when it has one, else from the mesh
+// files (the manifest's, or summary.json's world when there is no replay.json).
+async function sceneContent(run, scene) {
+  const glb = run.manifest.gltf;
+  if (glb && run.files.includes(glb)) {
+    try {
+      const { world, nodes } = await loadFlight(runUrl(run.dir, glb), run.manifest, warn);
+      scene.add(world);
+      run.env = world;
+      run.source = glb;
+      return nodes;
+    } catch (e) {
+      warn(`${glb}: cannot load (${e.message || e}); using the mesh files instead`);
+    }
+  } else if (glb) warn(`replay.json names ${glb}, which is not in the run directory; using the mesh files instead`);
+  run.source = 'mesh files';
+  run.env = await buildEnvironment(run.manifest, warn);
+  scene.add(run.env);
+  return buildVehicle(run.manifest, warn);
+}
+
 async function buildScene(run) {
   const scene = new THREE.Scene();
   scene.background = new THREE.Color(0xa9c6e0);
   lights(scene);
-  scene.add(await buildEnvironment(run.manifest, warn));
-  const nodes = await buildVehicle(run.manifest, warn);
+  const nodes = await sceneContent(run, scene);
   const body = nodes.get(run.manifest.vehicle.root || 'body');
   if (!body) throw new ViewerError(`replay manifest: no vehicle root node "${run.manifest.vehicle.root}"`);
-  scene.add(body);
+  scene.add(body);   // out of flight.glb's flight_origin, if there: driven in W
   const D = run.csv.data;
   if (!cameraMode) {
     scene.add(pathLine(D.px, D.py, D.pz, 0x1040ff, false));
@@ -136,7 +157,7 @@ async function showRun(run) {
   exposeApi(app);
   state.status = 'ready';
   document.body.dataset.status = 'ready';
-  console.info(`morpheus viewer: ${run.manifest.scenario}: ${run.csv.rows} rows, t ${player.t0}..${player.t1} s${run.manifest.synthesized ? ' (no replay.json: meshes from the viewer\'s meshes/)' : ''}`);
+  console.info(`morpheus viewer: ${run.manifest.scenario}: ${run.csv.rows} rows, t ${player.t0}..${player.t1} s, scene from ${run.source}${run.manifest.synthesized ? ' (no replay.json)' : ''}`);
 }
 
 function setupCameraMode(app) {
@@ -172,6 +193,16 @@ function setupFull(app) {
   $('play').addEventListener('click', () => (state.playing ? pause() : play(app)));
   $('speed').addEventListener('change', () => { state.speed = Number($('speed').value); });
   const viewSel = $('viewsel');
+  if (params.get('view')) viewSel.value = params.get('view');
+  const xray = $('xray');
+  xray.checked = params.get('xray') === '1';
+  const setXray = () => app.run.env.traverse((o) => {
+    if (!o.material) return;
+    if (!o.userData.opaque) o.userData.opaque = o.material;
+    o.material = xray.checked ? Object.assign(o.userData.opaque.clone(), { transparent: true, opacity: 0.3, depthWrite: false }) : o.userData.opaque;
+  });
+  xray.addEventListener('change', setXray);
+  setXray();
   const chase = new THREE.Vector3();
   app.render = () => {
     const b = app.world.body;
@@ -260,6 +291,7 @@ function exposeApi(app) {
     },
     renderNow: () => app.render(),
     manifest: () => app.run.manifest,
+    source: () => app.run.source,
   });
 }
 

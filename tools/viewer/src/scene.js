@@ -56,6 +56,7 @@ export async function buildEnvironment(manifest, warn) {
   const env = new THREE.Group();
   env.name = 'environment';
   for (const e of manifest.environment || []) {
+    if (!e.mesh_file) continue;   // a primitive (drawn from summary.json world.primitives)
     const g = await meshGroup(e.mesh_file, warn, 0.5);
     g.name = e.node;
     placeWorld(g, e.position_W, e.quaternion_WM);
@@ -125,4 +126,25 @@ export function bodyCamera(spec) {
   cam.position.set(...spec.p_BC);
   cam.name = 'body_camera';
   return cam;
+}
+
+// The run's own flight.glb (output.export: true): its nodes below the root "W_to_gltf" are in W
+// (z up) and the vehicle's frames; that root alone turns z-up into y-up, so its children are moved
+// into the (z-up) scene as they are. The vehicle's root is taken out of "flight_origin" (a fixed
+// offset c_W the export subtracts for float32 resolution) and driven in W from the CSV directly.
+export async function loadFlight(url, manifest, warn) {
+  const gltf = await loader.loadAsync(url);
+  const root = gltf.scene.getObjectByName('W_to_gltf');
+  if (!root) throw new Error('no node "W_to_gltf" (the export\'s z-up-to-y-up root)');
+  const world = new THREE.Group();
+  world.name = 'flight_glb';
+  for (const c of [...root.children]) world.add(c);
+  const nodes = new Map();
+  for (const n of manifest.vehicle.nodes) {
+    const o = world.getObjectByName(THREE.PropertyBinding.sanitizeNodeName(n.node));
+    if (!o) { warn(`flight.glb: no node "${n.node}" (named in replay.json); not shown`); continue; }
+    o.userData.spec = n;
+    nodes.set(n.node, o);
+  }
+  return { world, nodes };
 }
