@@ -1,6 +1,6 @@
 // The replay page. URL parameters: run=SUBDIR (a run inside a served batch directory), mode=camera
 // (only the body camera's view, at the camera's image size, for tools/render_frames), t=SECONDS,
-// view=follow|orbit|chase|camera (the main view's camera), xray=1 (see-through environment),
+// view=follow|orbit|chase|camera (the main view's camera), xray=1 (see-through environment), grid=0,
 // marker=0|1 (the camera target's magenta marker; default on).
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
@@ -89,13 +89,16 @@ async function buildScene(run) {
   if (!body) throw new ViewerError(`replay manifest: no vehicle root node "${run.manifest.vehicle.root}"`);
   scene.add(body);   // out of flight.glb's flight_origin, if there: driven in W
   const D = run.csv.data;
+  if (params.get('grid') !== '0') {
+    // A 1 m grid on z = 0, a visual aid only (not part of the world): grid=0 hides it.
+    const grid = new THREE.GridHelper(20, 20, 0x556655, 0x778877);
+    grid.rotation.x = Math.PI / 2;
+    scene.add(grid);
+  }
   if (!cameraMode) {
     scene.add(pathLine(D.px, D.py, D.pz, 0x1040ff, false));
     const dp = run.manifest.columns?.desired_path;
     if (dp && dp.every((c) => D[c] instanceof Float64Array)) scene.add(pathLine(D[dp[0]], D[dp[1]], D[dp[2]], 0xff7a00, true));
-    const grid = new THREE.GridHelper(20, 20, 0x556655, 0x778877);
-    grid.rotation.x = Math.PI / 2;
-    scene.add(grid);
   }
   const target = run.manifest.camera_target_W;
   if (target && params.get('marker') !== '0') scene.add(targetMarker(target));
