@@ -135,6 +135,21 @@ try {
   summary.world.meshes[0].file = 'meshes/no_such_mesh.glb';
   writeFileSync(join(nomesh, 'summary.json'), JSON.stringify(summary));
   await badInput(nomesh, /no_such_mesh\.glb/, 'missing mesh', 'ready');
+  // A batch directory: its runs listed, one opened by ?run=.
+  const batch = join(a.out, 'batch');
+  cpSync(run, join(batch, 'a', 'corkscrew'), { recursive: true });
+  cpSync(trunc, join(batch, 'b'), { recursive: true });
+  const bs = await startServer(batch);
+  try {
+    const { page } = await openPage(browser, bs.url);
+    const runs = await page.evaluate(() => [window.morpheusViewer.status(), window.morpheusViewer.state.runs.map((r) => r.dir)]);
+    check(runs[0] === 'batch' && JSON.stringify(runs[1]) === '["a/corkscrew","b"]', `batch directory listed as ${JSON.stringify(runs)}`);
+    await page.close();
+    const { page: p2 } = await openPage(browser, `${bs.url}?run=a%2Fcorkscrew`);
+    const one = await p2.evaluate(() => [window.morpheusViewer.status(), window.morpheusViewer.range()]);
+    check(one[0] === 'ready' && one[1][1] === C.t[n - 1], `a batch's run opens: ${JSON.stringify(one)}`);
+    await p2.close();
+  } finally { bs.stop(); }
   const badjson = join(a.out, 'bad_summary');
   cpSync(run, badjson, { recursive: true });
   writeFileSync(join(badjson, 'summary.json'), '{"name": "x", ');

@@ -126,6 +126,7 @@ export async function start() {
       else throw new ViewerError(index.message || `${index.name}: no run here (expected summary.json and trajectory.csv, or a batch: batch.json or run subdirectories)`);
     }
     const run = await loadRun(index, dir);
+    $('title').textContent = `${run.manifest.scenario ?? run.summary.name} (${[index.name, dir].filter(Boolean).join('/')})`;
     await showRun(run);
   } catch (e) {
     state.status = 'error';
