@@ -60,6 +60,11 @@ add_test(NAME PlotFigures COMMAND ${MORPHEUS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOUR
 add_test(NAME MeshesReproducible
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/make_meshes.py --check)
 
+# The trajectory export (docs/export.md): every shipped scenario's flight.glb passes the Khronos
+# glTF-Validator (node, tools/gltf) with 0 errors; re-imported with assimp, node poses equal the CSV.
+add_test(NAME ExportValidates COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_export_validate.sh
+  $<TARGET_FILE:morpheus-sim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(ExportValidates PROPERTIES LABELS "browser")
 # The browser viewer (tools/viewer, tools/view, tools/render_frames; docs/viewer.md): node and the
 # npm packages from tools/setup.sh (npm ci in tools/viewer), Debian's chromium. ViewerBundle
 # rebuilds the bundle from the sources first; the two browser tests share one Chromium at a time.
