@@ -47,7 +47,9 @@ function frames(label, sets, rows) {
   return offCentre;
 }
 
-frames('corkscrew', [], [0, 60, 200, 333, 480, 560, 640]);
+// The corkscrew with its export (the camera from replay.json's camera node, the scene from
+// flight.glb); the offset camera without (from summary.json's world.camera and the mesh files).
+frames('corkscrew', ['output.export=true'], [0, 60, 200, 333, 480, 560, 640]);
 const off = frames('offset_camera', ['vehicle.camera.position=[0.15,0.3,0.2]'], [0, 80, 200, 333, 480, 600]);
 check(off > 50, `offset_camera: the target is far from the image centre (${off?.toFixed(0)} px), so the check sees the conventions`);
 finish();

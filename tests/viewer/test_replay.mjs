@@ -20,8 +20,13 @@ const a = args(process.argv.slice(2));
 const { startServer, launchBrowser, openPage } = await import(join(a.repo, 'tools/viewer/lib/browser.mjs'));
 rmSync(a.out, { recursive: true, force: true });
 mkdirSync(a.out, { recursive: true });
+// The corkscrew twice: with the export (the page builds the scene from flight.glb + replay.json)
+// and without (from summary.json and the mesh files); the CSVs are the same.
 const run = join(a.out, 'corkscrew');
-simulate(a.sim, join(a.repo, 'scenarios/corkscrew.yaml'), run, process.env.MORPHEUS_VIEWER_SET ? [process.env.MORPHEUS_VIEWER_SET] : []);
+simulate(a.sim, join(a.repo, 'scenarios/corkscrew.yaml'), run, ['output.export=true']);
+const plain = join(a.out, 'corkscrew_plain');
+simulate(a.sim, join(a.repo, 'scenarios/corkscrew.yaml'), plain);
+check(readFileSync(join(run, 'trajectory.csv'), 'utf8') === readFileSync(join(plain, 'trajectory.csv'), 'utf8'), 'the CSV is the same with and without the export');
 const csv = readCsv(join(run, 'trajectory.csv'));
 const C = Object.fromEntries(['t', 'px', 'py', 'pz', 'vx', 'vy', 'vz', 'qw', 'qx', 'qy', 'qz', 'alpha1', 'beta1'].map((c) => [c, csv.col(c)]));
 const n = C.t.length;
@@ -47,9 +52,11 @@ function slerp(qa, qb, s) {
   return q0.map((x, i) => k0 * x + k1 * b[i]);
 }
 
-async function checkRun(server) {
+async function checkRun(server, source, full) {
   const { page, consoleLines } = await openPage(browser, server.url);
-  check(await page.evaluate(() => window.morpheusViewer.status()) === 'ready', `page ready (errors: ${await page.evaluate(() => window.morpheusViewer.errors().join('; '))})`);
+  check(await page.evaluate(() => window.morpheusViewer.status()) === 'ready', `${source}: page ready (errors: ${await page.evaluate(() => window.morpheusViewer.errors().join('; '))})`);
+  const info = await page.evaluate(() => [window.morpheusViewer.source(), window.morpheusViewer.warnings(), window.morpheusViewer.nodeNames().length]);
+  check(info[0] === source && info[1].length === 0 && info[2] === 18, `scene from ${info[0]} (expected ${source}), 18 vehicle nodes (${info[2]}), no warnings ${JSON.stringify(info[1])}`);
   const range = await page.evaluate(() => window.morpheusViewer.range());
   check(range[0] === C.t[0] && range[1] === C.t[n - 1], `time range ${range} is the CSV's ${C.t[0]}..${C.t[n - 1]}`);
   // Play: the cursor moves forward, and the pose where it stops is the CSV's there.
@@ -67,9 +74,10 @@ async function checkRun(server) {
     const axis_W = matvec(R, [Math.sin(al) * Math.cos(be), -Math.sin(be), Math.cos(al) * Math.cos(be)]);
     worstAxis = Math.max(worstAxis, maxAbs(beta1.R.map((r) => r[2]), axis_W));
   }
-  check(worstP <= 1e-12, `at row times: body and arm-1 gimbal positions = CSV, max error ${worstP.toExponential(2)} m <= 1e-12 m`);
-  check(worstR <= 1e-12, `at row times: R_WB = R(qw..qz), max element error ${worstR.toExponential(2)} <= 1e-12`);
-  check(worstAxis <= 1e-12, `arm 1 thrust axis = R_WB [sin a cos b, -sin b, cos a cos b], max error ${worstAxis.toExponential(2)}`);
+  check(worstP <= 1e-12, `${source}: at row times: body and arm-1 gimbal positions = CSV, max error ${worstP.toExponential(2)} m <= 1e-12 m`);
+  check(worstR <= 1e-12, `${source}: at row times: R_WB = R(qw..qz), max element error ${worstR.toExponential(2)} <= 1e-12`);
+  check(worstAxis <= 1e-12, `${source}: arm 1 thrust axis = R_WB [sin a cos b, -sin b, cos a cos b], max error ${worstAxis.toExponential(2)}`);
+  if (!full) { await page.close(); return; }
   // Between rows.
   let aMax = 0;
   for (let i = 1; i < n; ++i) aMax = Math.max(aMax, Math.hypot(C.vx[i] - C.vx[i - 1], C.vy[i] - C.vy[i - 1], C.vz[i] - C.vz[i - 1]) / (C.t[i] - C.t[i - 1]));
@@ -118,7 +126,9 @@ async function badInput(dir, expect, label, wantStatus) {
 
 try {
   const server = await startServer(run);
-  try { await checkRun(server); } finally { server.stop(); }
+  try { await checkRun(server, 'flight.glb', true); } finally { server.stop(); }
+  const server2 = await startServer(plain);
+  try { await checkRun(server2, 'mesh files', false); } finally { server2.stop(); }
   const empty = join(a.out, 'empty');
   mkdirSync(empty);
   await badInput(empty, /no run here/, 'directory without a run', 'error');
@@ -129,15 +139,19 @@ try {
   writeFileSync(join(trunc, 'trajectory.csv'), text.slice(0, cut));
   const line = text.slice(0, cut).split('\n').length;
   await badInput(trunc, new RegExp(`trajectory\\.csv:${line}: .*truncated`), 'truncated CSV', 'ready');
+  const badglb = join(a.out, 'bad_glb');
+  cpSync(run, badglb, { recursive: true });
+  writeFileSync(join(badglb, 'flight.glb'), readFileSync(join(run, 'flight.glb')).subarray(0, 1000));
+  await badInput(badglb, /flight\.glb: cannot load.*using the mesh files/, 'truncated flight.glb', 'ready');
   const nomesh = join(a.out, 'missing_mesh');
-  cpSync(run, nomesh, { recursive: true });
-  const summary = JSON.parse(readFileSync(join(run, 'summary.json'), 'utf8'));
+  cpSync(plain, nomesh, { recursive: true });
+  const summary = JSON.parse(readFileSync(join(plain, 'summary.json'), 'utf8'));
   summary.world.meshes[0].file = 'meshes/no_such_mesh.glb';
   writeFileSync(join(nomesh, 'summary.json'), JSON.stringify(summary));
   await badInput(nomesh, /no_such_mesh\.glb/, 'missing mesh', 'ready');
   // A batch directory: its runs listed, one opened by ?run=.
   const batch = join(a.out, 'batch');
-  cpSync(run, join(batch, 'a', 'corkscrew'), { recursive: true });
+  cpSync(plain, join(batch, 'a', 'corkscrew'), { recursive: true });
   cpSync(trunc, join(batch, 'b'), { recursive: true });
   const bs = await startServer(batch);
   try {

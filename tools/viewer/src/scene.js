@@ -118,7 +118,7 @@ export function pathLine(xs, ys, zs, colour, dashed) {
 // horizontal field of view other than hfov when hfov, vfov and W:H disagree (1.2, 0.9, 640:480 do).
 export function bodyCamera(spec) {
   const cam = new THREE.PerspectiveCamera(THREE.MathUtils.radToDeg(spec.vfov),
-    Math.tan(spec.hfov / 2) / Math.tan(spec.vfov / 2), 0.02, 500);
+    Math.tan(spec.hfov / 2) / Math.tan(spec.vfov / 2), 0.035, 500);   // near: beyond the own lens (x 0.03 m)
   const z = new THREE.Vector3(...spec.axis_B).normalize();
   const x = new THREE.Vector3().crossVectors(z, new THREE.Vector3(...spec.up_B)).normalize();
   const y = new THREE.Vector3().crossVectors(x, z);
@@ -134,8 +134,9 @@ export function bodyCamera(spec) {
 // offset c_W the export subtracts for float32 resolution) and driven in W from the CSV directly.
 export async function loadFlight(url, manifest, warn) {
   const gltf = await loader.loadAsync(url);
-  const root = gltf.scene.getObjectByName('W_to_gltf');
-  if (!root) throw new Error('no node "W_to_gltf" (the export\'s z-up-to-y-up root)');
+  const rootName = manifest.root_node ?? 'W_to_gltf';
+  const root = gltf.scene.getObjectByName(THREE.PropertyBinding.sanitizeNodeName(rootName));
+  if (!root) throw new Error(`no node "${rootName}" (the export's z-up-to-y-up root)`);
   const world = new THREE.Group();
   world.name = 'flight_glb';
   for (const c of [...root.children]) world.add(c);
