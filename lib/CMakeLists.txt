@@ -10,12 +10,15 @@ add_library(morpheus
   morpheus/scenario/scenario.cpp
   morpheus/scenario/trajectory_yaml.cpp
   morpheus/scenario/world_yaml.cpp
+  morpheus/scenario/envelope_input.cpp
   morpheus/sim/simulation.cpp
   morpheus/sim/metrics.cpp
   morpheus/sim/summary_world.cpp
   morpheus/io/output.cpp
   morpheus/control/controller.cpp
   morpheus/control/allocation.cpp
+  morpheus/control/envelope.cpp
+  morpheus/control/envelope_report.cpp
   morpheus/control/trajectory.cpp
   morpheus/world/mesh.cpp
   morpheus/world/world.cpp

@@ -5,6 +5,7 @@ add_executable(morpheus_tests
   test_integration.cpp
   test_cli.cpp
   test_allocation.cpp
+  test_envelope.cpp
   test_control.cpp
   test_inverted.cpp
   test_nvector_ops.cpp

@@ -959,4 +959,21 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& s
   return s;
 }
 
+VehicleParams loadVehicleFile(const std::string& path, const std::vector<std::string>& sets) {
+  // As a scenario that names only its vehicle (`vehicle: PATH`), so that --set vehicle.KEY=VALUE
+  // works as it does on a scenario and errors name the vehicle file's lines.
+  YamlSource src;
+  src.file = path;
+  YAML::Node root(YAML::NodeType::Map);
+  root["vehicle"] = fs::path(path).filename().string();
+  const fs::path dir = fs::path(path).parent_path();
+  for (const auto& arg : sets) SetWriter(root, arg, src, dir).apply();
+  Scenario s;
+  MapReader top(root, "", src);
+  readVehicle(top, dir, s);
+  top.finish();
+  validateVehicle(s.vehicle, path);
+  return s.vehicle;
+}
+
 }  // namespace morpheus

@@ -124,4 +124,8 @@ std::string schemaMarkdown();
 // before it is read. Throws InputError (file:line:column) on any problem.
 Scenario loadScenario(const std::string& path, const std::vector<std::string>& sets = {});
 
+// Read and validate a vehicle file alone (the `envelope` command). `sets` are "vehicle.KEY=VALUE"
+// overrides, as on a scenario that names this file as its vehicle. Throws InputError.
+VehicleParams loadVehicleFile(const std::string& path, const std::vector<std::string>& sets = {});
+
 }  // namespace morpheus
