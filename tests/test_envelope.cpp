@@ -6,15 +6,20 @@
 // dynamics' own wrench, and random feasible allocations never beyond the reported envelope.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <random>
 
+#include "cli_util.hpp"
 #include "morpheus/control/allocation.hpp"
 #include "morpheus/control/envelope.hpp"
 #include "morpheus/io/yaml_reader.hpp"
 #include "morpheus/model/dynamics.hpp"
 
 using namespace morpheus;
+using namespace morpheus::test;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -246,4 +251,41 @@ TEST(EnvelopeLattice, FibonacciSphereIsUnitAndQuasiUniform) {
     for (const auto& v : d) best = std::max(best, v.dot(probe));
     EXPECT_GT(best, std::cos(4.5 * M_PI / 180.0));
   }
+}
+
+// The command: a vehicle file and a scenario, the files and the table; bad input writes nothing.
+TEST(EnvelopeCli, VehicleAndScenarioInputsAndErrors) {
+  const TempDir tmp("morpheus_envelope");
+  const std::string src = MORPHEUS_SOURCE_DIR;
+  const fs::path out = tmp.path() / "env";
+  CliResult r = runCommand(MORPHEUS_SIM_EXE,
+                           {"envelope", src + "/scenarios/vehicles/morpheus.yaml", "--out", out.string(), "--no-plot",
+                            "--directions", "200", "--fault", "rotor:2:lower"},
+                           tmp);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "faults: rotor:2:lower")) << r.output;
+  EXPECT_TRUE(contains(r.output, "torque, optimal (N m)")) << r.output;
+  const std::string csv = readFile(out / "envelope.csv");
+  EXPECT_EQ(csv.rfind("dx,dy,dz,force_pinv,force_opt,force_dual,torque_pinv,torque_opt,torque_dual\n", 0), 0u);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 201);
+  EXPECT_TRUE(contains(readFile(out / "envelope.json"), "\"input_kind\": \"vehicle\""));
+  r = runCommand(MORPHEUS_SIM_EXE,
+                 {"envelope", src + "/scenarios/hover.yaml", "--out", out.string(), "--no-plot", "--directions", "50",
+                  "--set", "vehicle.rotor.speed_max=500"},
+                 tmp);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "  force, optimal (N)        20.0000    20.0000")) << r.output;  // 4 x 5 N
+  const fs::path bad_out = tmp.path() / "bad";
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"--fault", "arm:9"}, {"--set", "mass=2"}, {"--directions", "0"}}) {
+    std::vector<std::string> a = {"envelope", src + "/scenarios/vehicles/morpheus.yaml", "--out", bad_out.string()};
+    a.insert(a.end(), args.begin(), args.end());
+    r = runCommand(MORPHEUS_SIM_EXE, a, tmp);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_FALSE(fs::exists(bad_out)) << args[0];
+  }
+  std::ofstream(tmp.path() / "neither.yaml") << "foo: 1\n";
+  r = runCommand(MORPHEUS_SIM_EXE, {"envelope", (tmp.path() / "neither.yaml").string(), "--out", bad_out.string()}, tmp);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.output, "neither.yaml:1:1: expected a scenario")) << r.output;
 }

@@ -105,7 +105,7 @@ std::string envelopeTable(const Envelope& env, const EnvelopeMeta& meta) {
   line("torque, optimal (N m)", env.torque_opt);
   const Eigen::Vector3d& fd = env.force_gain_dir;
   const Eigen::Vector3d& td = env.torque_gain_dir;
-  out += fmt::format("  largest gain optimal/pinv - 1: force {:.2f} % at [{:.3f}, {:.3f}, {:.3f}], torque {:.2f} % at "
+  out += fmt::format("  largest gain optimal/pinv - 1 (0: none): force {:.2f} % at [{:.3f}, {:.3f}, {:.3f}], torque {:.2f} % at "
                      "[{:.3f}, {:.3f}, {:.3f}]\n",
                      100.0 * env.force_gain, fd.x(), fd.y(), fd.z(), 100.0 * env.torque_gain, td.x(), td.y(), td.z());
   out += fmt::format("  certificate: largest relative gap (dual - primal) {:.2g}, {}\n", env.max_gap_rel,
