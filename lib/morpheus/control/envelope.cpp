@@ -181,7 +181,7 @@ std::vector<Eigen::Vector3d> fibonacciSphere(int n) {
 
 Eigen::Matrix<double, 12, 6> pseudoInverse(const Mat6x12& M) {
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::VectorXd sv = svd.singularValues();
+  const Eigen::VectorXd& sv = svd.singularValues();
   const double tol = 1e-12 * std::max(1.0, sv.size() ? sv[0] : 0.0);
   Eigen::MatrixXd Sinv = Eigen::MatrixXd::Zero(12, 6);
   for (int k = 0; k < sv.size(); ++k) {
@@ -222,7 +222,7 @@ OptimalScale optimalScale(const EnvelopeProblem& p, const Vec6& w_d, double rel_
   for (int k = 0; k < K; ++k) A.block<6, 3>(0, 3 * k) = p.M.block<6, 3>(0, 3 * arms[k]);
   A.col(n - 1) = -w_d;
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
-  const Eigen::VectorXd sv = svd.singularValues();
+  const Eigen::VectorXd& sv = svd.singularValues();
   int rank = 0;
   for (int k = 0; k < sv.size(); ++k) rank += sv[k] > 1e-12 * std::max(1.0, sv[0]) ? 1 : 0;
   const Barrier b{p, arms, svd.matrixV().rightCols(n - rank)};
