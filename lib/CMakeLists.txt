@@ -17,6 +17,7 @@ add_library(morpheus
   morpheus/export/gltf_scene.cpp
   morpheus/export/manifest.cpp
   morpheus/export/tinygltf_impl.cpp
+  morpheus/scenario/envelope_input.cpp
   morpheus/sim/simulation.cpp
   morpheus/sim/run.cpp
   morpheus/sim/metrics.cpp
@@ -28,6 +29,8 @@ add_library(morpheus
   morpheus/io/output.cpp
   morpheus/control/controller.cpp
   morpheus/control/allocation.cpp
+  morpheus/control/envelope.cpp
+  morpheus/control/envelope_report.cpp
   morpheus/control/trajectory.cpp
   morpheus/world/mesh.cpp
   morpheus/world/world.cpp
