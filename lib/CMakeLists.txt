@@ -16,6 +16,10 @@ add_library(morpheus
   morpheus/io/output.cpp
   morpheus/control/controller.cpp
   morpheus/control/allocation.cpp
+  morpheus/control/fault_allocation.cpp
+  morpheus/model/faults.cpp
+  morpheus/scenario/faults_yaml.cpp
+  morpheus/sim/faults_sim.cpp
   morpheus/control/trajectory.cpp
   morpheus/world/mesh.cpp
   morpheus/world/world.cpp

@@ -127,6 +127,7 @@ class Allocator {
   bool closedFormExact() const { return closed_form_exact_; }
   double maxArmThrust() const { return t_max_; }
   const AllocatorConfig& config() const { return config_; }
+  const Model& model() const { return model_; }
 
   // IK of one arm: thrust vector -> (alpha, beta, Omega) near the current angles, holding alpha
   // with weight `hold` in [0, 1]. If u_B is given it receives thrustDirection(alpha, beta), taken

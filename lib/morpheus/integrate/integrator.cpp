@@ -373,6 +373,10 @@ void Integrator::setContactSurface(const ContactSurface* surface) {
   }
 }
 
+void Integrator::restartNextTick() {
+  if (cvode_) cvode_->initialized = false;
+}
+
 const ContactPatch* Integrator::contactPatch() const { return contactOn() ? &patch_ : nullptr; }
 
 bool Integrator::updateContactPatch(const StateVector& x) {

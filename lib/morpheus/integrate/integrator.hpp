@@ -126,6 +126,9 @@ class Integrator {
   // (the integrator then restarts there). `surface` must outlive the integrator (or the next
   // call). Call between ticks; it allocates (the root finders' memory), advance() does not.
   void setContactSurface(const ContactSurface* surface);
+  // The right-hand side changed at a tick (an actuator fault, model/faults.hpp): CVODE restarts at
+  // the next advance() instead of continuing its history.
+  void restartNextTick();
   // The patch the last tick ended with (and the next tick starts from, unless refreshed):
   // nullptr while contact does not act. For a log row at a tick, rhs(..., contactPatch()) gives
   // the wrench with its contact part and contactSampleAt(model, contactPatch(), x, sample) the

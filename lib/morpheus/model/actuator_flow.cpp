@@ -17,7 +17,6 @@ void ActuatorFlow::begin(const Model& m, const ActuatorCommand& cmd, const doubl
   inv_tm_ = 1.0 / m.params.rotor.time_constant;
   ts_ = m.params.servo.time_constant;
   inv_ts_ = 1.0 / ts_;
-  rate_ = m.params.servo.rate_max;
   for (int j = 0; j < kNumRotors; ++j) {
     rotor_c_[j] = cmd.omega[j];
     rotor_d_[j] = x[idx::kOmega + j] - cmd.omega[j];
@@ -31,9 +30,10 @@ void ActuatorFlow::begin(const Model& m, const ActuatorCommand& cmd, const doubl
     sin_c_[k] = std::sin(c);
     cos_c_[k] = std::cos(c);
     servo_d0_[k] = d0;
-    if (std::abs(d0) > rate_ * ts_) {
+    rate_[k] = servoRateMax(m, k);  // a fault may lower one channel's limit
+    if (std::abs(d0) > rate_[k] * ts_) {
       servo_s_[k] = d0 > 0.0 ? 1.0 : -1.0;
-      servo_t1_[k] = (std::abs(d0) - rate_ * ts_) / rate_;
+      servo_t1_[k] = (std::abs(d0) - rate_[k] * ts_) / rate_[k];
       sin_a0_[k] = std::sin(a0);  // only the rate-limited segment starts from a0
       cos_a0_[k] = std::cos(a0);
     } else {
@@ -49,12 +49,12 @@ inline void ActuatorFlow::servoAt(int k, double tau, double e_ts, double& a, dou
     a = servo_c_[k] - servo_d0_[k] * e_ts;
     a_dot = servo_d0_[k] * e_ts * inv_ts_;
   } else if (tau <= servo_t1_[k]) {
-    a = servo_a0_[k] + s * rate_ * tau;
-    a_dot = s * rate_;
+    a = servo_a0_[k] + s * rate_[k] * tau;
+    a_dot = s * rate_[k];
   } else {
     const double e = std::exp(-(tau - servo_t1_[k]) * inv_ts_);
-    a = servo_c_[k] - s * rate_ * ts_ * e;
-    a_dot = s * rate_ * e;
+    a = servo_c_[k] - s * rate_[k] * ts_ * e;
+    a_dot = s * rate_[k] * e;
   }
 }
 
@@ -64,12 +64,12 @@ inline void ActuatorFlow::servoTrig(int k, double tau, double e_ts, double& s, d
   const double sg = servo_s_[k];
   double sd = 0.0, cd = 1.0;
   if (sg == 0.0 || tau > servo_t1_[k]) {
-    const double delta = sg == 0.0 ? servo_d0_[k] * e_ts : sg * rate_ * ts_ * std::exp(-(tau - servo_t1_[k]) * inv_ts_);
+    const double delta = sg == 0.0 ? servo_d0_[k] * e_ts : sg * rate_[k] * ts_ * std::exp(-(tau - servo_t1_[k]) * inv_ts_);
     sinCosSmall(delta, sd, cd);
     s = sin_c_[k] * cd - cos_c_[k] * sd;  // sin(c - delta)
     c = cos_c_[k] * cd + sin_c_[k] * sd;  // cos(c - delta)
   } else {
-    sinCosSmall(sg * rate_ * tau, sd, cd);
+    sinCosSmall(sg * rate_[k] * tau, sd, cd);
     s = sin_a0_[k] * cd + cos_a0_[k] * sd;  // sin(a0 + delta)
     c = cos_a0_[k] * cd - sin_a0_[k] * sd;
   }
@@ -128,8 +128,10 @@ inline ArmSums armSums(const Model& m, const GimbalTrig& g, const double* omega)
   for (int i = 0; i < kNumArms; ++i) {
     const double ux = g.sa[i] * g.cb[i], uy = -g.sb[i], uz = g.ca[i] * g.cb[i];
     const double Wu = omega[2 * i], Wl = omega[2 * i + 1];  // s = +1 upper, -1 lower
-    const double thrust = ct * (Wu * Wu + Wl * Wl);
-    const double drag = cq * (Wu * Wu - Wl * Wl);
+    // Per-rotor fault factors on c_t and c_q (model/faults.hpp; 1 when healthy).
+    const double ku = m.faults.thrust_scale[2 * i] * Wu * Wu, kl = m.faults.thrust_scale[2 * i + 1] * Wl * Wl;
+    const double thrust = ct * (ku + kl);
+    const double drag = cq * (ku - kl);
     const double h_axial = Ir * (Wu - Wl);
     const double tx = thrust * ux, ty = thrust * uy, tz = thrust * uz;
     const Eigen::Vector3d& r = m.p_BA[i];

@@ -58,7 +58,8 @@ class ActuatorFlow {
 
  private:
   double t0_ = 0.0;
-  double inv_tm_ = 0.0, inv_ts_ = 0.0, ts_ = 0.0, rate_ = 0.0;
+  double inv_tm_ = 0.0, inv_ts_ = 0.0, ts_ = 0.0;
+  double rate_[8] = {};  // rad/s, each servo channel's rate limit (servoRateMax)
   double rotor_c_[kNumRotors] = {}, rotor_d_[kNumRotors] = {};
   // Servo channel k: 0..3 alpha of arm k, 4..7 beta of arm k - 4.
   double servo_c_[kNumServos] = {}, servo_a0_[kNumServos] = {}, servo_d0_[kNumServos] = {};

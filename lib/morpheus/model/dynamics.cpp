@@ -35,17 +35,17 @@ namespace {
 inline double clampAbs(double v, double limit) { return std::min(std::max(v, -limit), limit); }
 
 // One servo channel: angle a, rate v (second order), command c, range [lo, hi].
-inline void servoDerivative(const ServoParams& s, double a, double v, double c, double lo, double hi,
-                            double& a_dot, double& v_dot) {
+inline void servoDerivative(const ServoParams& s, double rate_max, double a, double v, double c, double lo,
+                            double hi, double& a_dot, double& v_dot) {
   if (s.response == ServoResponse::kFirstOrder) {
-    a_dot = clampAbs((c - a) / s.time_constant, s.rate_max);
+    a_dot = clampAbs((c - a) / s.time_constant, rate_max);
     v_dot = 0.0;
     return;
   }
   const double wn = s.natural_frequency;
   double acc = wn * wn * (c - a) - 2.0 * s.damping * wn * v;
   // Rate limit: the rate state saturates at +-rate_max.
-  if ((v >= s.rate_max && acc > 0.0) || (v <= -s.rate_max && acc < 0.0)) acc = 0.0;
+  if ((v >= rate_max && acc > 0.0) || (v <= -rate_max && acc < 0.0)) acc = 0.0;
   a_dot = v;
   // Hard stop (dynamics.hpp): at the stop with v = 0 (after the impact event) and pushed outward,
   // the servo rests: a' = 0, v' = 0. v outward at the stop only occurs between an impact and its
@@ -75,10 +75,10 @@ void actuatorDerivatives(const Model& m, const ActuatorCommand& cmd, const doubl
   }
   const ServoParams& s = m.params.servo;
   for (int i = 0; i < kNumArms; ++i) {
-    servoDerivative(s, x[idx::kAlpha + i], x[idx::kAlphaRate + i], cmd.alpha[i], s.alpha_min,
+    servoDerivative(s, servoRateMax(m, i), x[idx::kAlpha + i], x[idx::kAlphaRate + i], cmd.alpha[i], s.alpha_min,
                     s.alpha_max, xdot[idx::kAlpha + i], xdot[idx::kAlphaRate + i]);
-    servoDerivative(s, x[idx::kBeta + i], x[idx::kBetaRate + i], cmd.beta[i], s.beta_min, s.beta_max,
-                    xdot[idx::kBeta + i], xdot[idx::kBetaRate + i]);
+    servoDerivative(s, servoRateMax(m, 4 + i), x[idx::kBeta + i], x[idx::kBetaRate + i], cmd.beta[i], s.beta_min,
+                    s.beta_max, xdot[idx::kBeta + i], xdot[idx::kBetaRate + i]);
   }
   const double inv_tm = 1.0 / m.params.rotor.time_constant;
   for (int j = 0; j < kNumRotors; ++j) {
@@ -102,7 +102,7 @@ void servoConstraintEvents(const Model& m, const double* x, double* g) {
     // One function per constraint pair (CVODE's root search costs per function and step): the
     // two stops are far apart, so at most one of a - hi and lo - a is near zero at a time.
     g[2 * k] = std::max(a - hi, lo - a);
-    g[2 * k + 1] = std::abs(v) - s.rate_max;
+    g[2 * k + 1] = std::abs(v) - servoRateMax(m, k);
   }
 }
 
@@ -115,7 +115,7 @@ bool projectServoStates(const Model& m, double* x) {
     servoRange(s, k, lo, hi);
     double& a = x[idx::kAlpha + k];
     double& v = x[idx::kAlphaRate + k];
-    double a1 = a, v1 = clampAbs(v, s.rate_max);
+    double a1 = a, v1 = clampAbs(v, servoRateMax(m, k));
     if (a1 >= hi) {
       a1 = hi;
       v1 = std::min(v1, 0.0);  // plastic impact: the outward rate is absorbed by the stop
@@ -177,8 +177,10 @@ BodyWrench bodyWrench(const Model& m, const double* x, const double* xdot, const
     const int j0 = 2 * i, j1 = 2 * i + 1;
     const double W0 = x[idx::kOmega + j0], W1 = x[idx::kOmega + j1];
     const double s0 = m.spin[j0], s1 = m.spin[j1];
-    const double thrust = ct * (W0 * W0 + W1 * W1);             // N, the arm's pair
-    const double drag_axial = cq * (s0 * W0 * W0 + s1 * W1 * W1);  // N m along u
+    // Per-rotor fault factors on c_t and c_q (1 when healthy: bitwise the healthy sums).
+    const double k0 = m.faults.thrust_scale[j0] * W0 * W0, k1 = m.faults.thrust_scale[j1] * W1 * W1;
+    const double thrust = ct * (k0 + k1);             // N, the arm's pair
+    const double drag_axial = cq * (s0 * k0 + s1 * k1);  // N m along u
     const double h_axial = Ir * (s0 * W0 + s1 * W1);                // N m s along u
     const double h_axial_dot = Ir * (s0 * xdot[idx::kOmega + j0] + s1 * xdot[idx::kOmega + j1]);
     const double tx = thrust * ux, ty = thrust * uy, tz = thrust * uz;

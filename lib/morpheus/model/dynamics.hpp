@@ -73,6 +73,7 @@
 #include <Eigen/Geometry>
 #include <array>
 
+#include "morpheus/model/faults.hpp"
 #include "morpheus/model/vehicle.hpp"
 
 namespace morpheus {
@@ -131,7 +132,16 @@ struct Model {
   Eigen::Matrix3d J_B_inv;        // 1/(kg m^2)
   std::array<Eigen::Vector3d, 4> p_BA;  // m
   std::array<double, 8> spin;     // s_j = +1 upper, -1 lower
+  // Actuator faults (model/faults.hpp): healthy by default; the Simulation changes them only at
+  // control-tick boundaries (and then restarts the integrator).
+  PlantFaults faults;
 };
+
+// The rate limit of servo channel k (0..3 alpha, 4..7 beta): the vehicle's, or a fault's lower one.
+inline double servoRateMax(const Model& m, int k) {
+  const double r = m.faults.servo_rate_max[k];
+  return r > 0.0 ? r : m.params.servo.rate_max;
+}
 
 // Thrust direction of a gimbal at (alpha, beta), in B, and its partial derivatives.
 Eigen::Vector3d thrustDirection(double alpha, double beta);

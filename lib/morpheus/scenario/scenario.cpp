@@ -11,6 +11,7 @@
 
 #include "morpheus/io/yaml_reader.hpp"
 #include "morpheus/scenario/trajectory_yaml.hpp"
+#include "morpheus/scenario/faults_yaml.hpp"
 #include "morpheus/scenario/world_yaml.hpp"
 
 namespace morpheus {
@@ -873,7 +874,7 @@ std::vector<KeySpec> limitsAndOutputKeys() {
 std::vector<KeySpec> buildScenarioKeys() {
   std::vector<KeySpec> keys;
   for (auto&& section : {topAndStateKeys(), controllerKeys(), trajectoryKeys(), allocatorKeys(), integratorKeys(),
-                         worldKeys(), limitsAndOutputKeys()}) {
+                         worldKeys(), faultKeys(), limitsAndOutputKeys()}) {
     keys.insert(keys.end(), section.begin(), section.end());
   }
   return keys;
@@ -935,6 +936,7 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& s
   readLimits(top, s);
   readWorld(top, dir, s);
   readCamera(top, s);
+  readFaults(top, s);
   readExpect(top, s);
   top.finish();
 

@@ -98,6 +98,7 @@ struct Scenario {
   Limits limits;
   WorldConfig world;           // meshes loaded at scenario load
   CameraTarget camera_target;  // with the vehicle's camera
+  FaultSchedule faults;        // actuator faults (scenario `faults`, docs/faults.md)
   std::vector<Expectation> expect;
 
   long numTicks() const;      // duration * control_rate, exactly an integer

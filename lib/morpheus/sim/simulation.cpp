@@ -54,6 +54,13 @@ Simulation::Simulation(const Scenario& s)
     closedLoopCommand();
     setActuatorsToCommand(cmd_, x_);
   }
+  plant_cmd_ = cmd_;
+  if (!s.faults.empty()) faults_ = std::make_unique<FaultRunner>(s, allocator_ ? &*allocator_ : nullptr);
+}
+
+void Simulation::updatePlantCommand() {
+  plant_cmd_ = cmd_;
+  if (faults_) FaultRunner::filterCommand(model_, plant_cmd_);
 }
 
 void Simulation::closedLoopCommand() {
@@ -61,7 +68,11 @@ void Simulation::closedLoopCommand() {
   wrench_cmd_ = geometricControl(model_, scenario_.gains, x_, desired_, &errors_);
   Vector6 w;
   w << wrench_cmd_.f_B, wrench_cmd_.tau_B;
-  alloc_ = allocator_->allocate(w, x_, have_command_ ? &cmd_ : nullptr, &seam_);
+  if (faults_ && faults_->controllerKnows() && faults_->allocator()) {
+    alloc_ = faults_->allocator()->allocate(w, cmd_);  // the fault-aware allocation (docs/faults.md)
+  } else {
+    alloc_ = allocator_->allocate(w, x_, have_command_ ? &cmd_ : nullptr, &seam_);
+  }
   have_command_ = true;
   cmd_ = alloc_.cmd;
 }
@@ -71,6 +82,8 @@ bool Simulation::prepareTick() {
   // when the integrator restarts at such a tick anyway; when it keeps its history across them
   // (exact actuators), q_WB is renormalised only once it drifts (applyTick).
   const bool restarts_on_change = !integrator_.keepsHistoryAcrossInputChanges();
+  // Faults due at this tick change the plant (the integrator restarts: its right-hand side jumps).
+  if (faults_ && faults_->update(time(), model_, x_)) integrator_.restartNextTick();
   if (allocator_) {
     renormalizeQuaternion(x_, restarts_on_change);  // before the controller reads q_WB
     closedLoopCommand();
@@ -83,20 +96,22 @@ bool Simulation::prepareTick() {
                         : std::string("allocation failed: non-finite desired wrench or actuator command");
       return false;
     }
-    applyTick(model_, cmd_, x_, false);  // q_WB is done above; ideal actuators snap to the command
+    updatePlantCommand();
+    applyTick(model_, plant_cmd_, x_, false);  // q_WB is done above; ideal actuators snap to the command
     return true;
   }
   const ActuatorCommand next = scenario_.schedule.at(time());
   const bool changed = k_ == 0 || !sameCommand(next, cmd_);
   cmd_ = next;
-  applyTick(model_, cmd_, x_, changed && restarts_on_change);
+  updatePlantCommand();
+  applyTick(model_, plant_cmd_, x_, changed && restarts_on_change);
   return true;
 }
 
 bool Simulation::integrateTick() {
   const double t0 = timeOfTick(k_);
   const double t1 = timeOfTick(k_ + 1);
-  if (!integrator_.advance(t0, t1, cmd_, x_)) {
+  if (!integrator_.advance(t0, t1, plant_cmd_, x_)) {
     if (integrator_.stopped()) return false;  // a stop request, not a failure: x_ is still tick k's
     failure_check_ = "integrator";
     failure_ = integrator_.error();
@@ -123,7 +138,7 @@ bool Simulation::integrateTick() {
 BodyWrench Simulation::currentWrench() const {
   StateVector xdot;
   BodyWrench w;
-  rhs(model_, cmd_, x_.data(), xdot.data(), &w, nullptr, integrator_.contactPatch());
+  rhs(model_, plant_cmd_, x_.data(), xdot.data(), &w, nullptr, integrator_.contactPatch());
   return w;
 }
 
@@ -185,6 +200,9 @@ std::vector<std::string> csvColumns(const Scenario& s) {
   if (s.vehicle.camera.enabled) {
     for (const char* k : {"cam_err", "cam_u", "cam_v", "target_in_view"}) c.emplace_back(k);
   }
+  if (!s.faults.empty()) {
+    for (auto& k : faultColumns()) c.push_back(std::move(k));
+  }
   return c;
 }
 
@@ -206,7 +224,7 @@ bool useWriterThread(const OutputConfig& output, long rows) {
 
 namespace {
 
-constexpr int kMaxColumns = 96;
+constexpr int kMaxColumns = 128;
 
 // The contact, clearance and camera columns (csvColumns), from the last sample* calls.
 int fillWorldColumns(const Simulation& sim, double* row, int n) {
@@ -273,7 +291,9 @@ int fillRow(const Simulation& sim, double* row) {
     row[n++] = wu;
     row[n++] = wl;
   }
-  return fillWorldColumns(sim, row, n);
+  n = fillWorldColumns(sim, row, n);
+  if (sim.faults()) n = fillFaultColumns(sim.model(), *sim.faults(), row, n);
+  return n;
 }
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
@@ -338,6 +358,7 @@ LoopOutcome runTicks(const Scenario& s, const RunOptions& opt, Simulation& sim, 
       out.failed = true;
       break;
     }
+    if (sim.faults() && sim.faults()->takeWarning()) std::fprintf(stderr, "%s\n", sim.faults()->warningText().c_str());
     sim.sampleContact();
     sim.sampleCamera();
     metrics.updateTick(sim);
@@ -514,6 +535,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   j["integrator"] = integratorJson(s, result.stats);
   addControllerJson(s, sim, j);
   addWorldJson(s, sim, metrics, j);
+  if (sim.faults()) j["faults"] = sim.faults()->summaryJson();
   j["metrics"] = metrics.values(sim, 0);
   const bool completed = !outcome.failed && !outcome.stopped_by && !outcome.collided;
   j["expectations"] = checkExpectations(s, sim, metrics, completed, result);

@@ -15,6 +15,7 @@
 #include "morpheus/model/camera.hpp"
 #include "morpheus/model/contact.hpp"
 #include "morpheus/scenario/scenario.hpp"
+#include "morpheus/sim/faults_sim.hpp"
 #include "morpheus/world/world.hpp"
 
 namespace morpheus {
@@ -53,6 +54,12 @@ class Simulation {
   const StateVector& state() const { return x_; }
   StateVector& state() { return x_; }
   const ActuatorCommand& command() const { return cmd_; }
+  // What the plant receives: the command with dead motors at 0 and stuck servos at their angle
+  // (equal to command() without faults).
+  const ActuatorCommand& plantCommand() const { return plant_cmd_; }
+  // The fault schedule's run-time state (scenario `faults`), or nullptr without faults.
+  const FaultRunner* faults() const { return faults_.get(); }
+  FaultRunner* faults() { return faults_.get(); }
   const Integrator& integrator() const { return integrator_; }
   // Stop requests reach into a tick (Integrator::setStopFlag): integrateTick() then returns false
   // with integrator().stopped() true and the state still that of tick().
@@ -108,7 +115,10 @@ class Simulation {
   AllocationResult alloc_;
   SeamState seam_;
   bool have_command_ = false;
+  ActuatorCommand plant_cmd_;
+  std::unique_ptr<FaultRunner> faults_;
   void closedLoopCommand();
+  void updatePlantCommand();
   // The world, and what the last sample* calls found.
   std::unique_ptr<World> world_;
   ContactSample contact_;
