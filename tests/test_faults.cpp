@@ -274,7 +274,11 @@ TEST(FaultFlight, RotorFailuresKeepTracking) {
   const FlightStats st = fly(s, 0.0, s.duration);
   ASSERT_TRUE(st.ok && st.finite);
   EXPECT_LT(st.max_ep, bound);
-  EXPECT_LT(st.final_ep, 0.01 * bound);
+  // After the last fault is absorbed (t = 4 s + 20 ms detection + 30 ms rotor lag) the error
+  // decays with the loop's poles, Re s = -kv / (2 m), times the overshoot factor 1 / sqrt(1 - zeta^2).
+  const double m = s.vehicle.mass, kp = s.gains.kp.x(), kv = s.gains.kv.x();
+  const double zeta = kv / (2.0 * std::sqrt(m * kp));
+  EXPECT_LT(st.final_ep, bound / std::sqrt(1.0 - zeta * zeta) * std::exp(-kv / (2.0 * m) * (s.duration - 4.05)));
   EXPECT_LT(st.final_psi, 1e-4);
   // Without the fault-aware allocation (never detected) the three failures are not absorbed.
   const Scenario blind = loadScenario(kScenarios + "fault_rotor.yaml", {"faults.detection.delay=1000"});
@@ -323,4 +327,9 @@ TEST(FaultFlight, StuckServoWorkaroundBetter) {
   ASSERT_TRUE(with.ok && with.finite);
   EXPECT_LT(with.final_ep, 1e-3);
   EXPECT_TRUE(!without.ok || without.final_ep > 10.0 * with.final_ep);
+  // Without it, arm 1 keeps an unknown lateral force of about T_1 sin(b0) (T_1 its hover share
+  // m g / 4), met by the position loop only through the error: |e_p| of order T_1 sin(b0) / kp.
+  // Asserted at half that (the allocation spreads the correction over the arms).
+  const double predicted = s.vehicle.mass * 9.81 / 4.0 * std::sin(0.3) / s.gains.kp.x();
+  EXPECT_GT(without.final_ep, 0.5 * predicted);
 }

@@ -200,3 +200,16 @@ TEST(NoAllocation, WorldContactAndCameraTicks) {
   EXPECT_EQ(worldAllocationsPerRun(c, 4000, 4000, seen), 0);
   EXPECT_GT(seen.collision_samples, 0) << "no collision in the counted ticks (test vacuous)";
 }
+
+// Faulted runs (docs/faults.md): the ticks at which faults reach the plant, at which the
+// controller learns of them (the allocation re-derived in fixed-size storage), and the faulted
+// ticks after them, with the cone refinement (a stuck beta) and the degraded mode (two arms).
+TEST(NoAllocation, FaultedTicks) {
+  for (const char* f : {"fault_rotor.yaml", "fault_arm_loss.yaml", "fault_stuck_servo.yaml", "fault_two_arms.yaml"}) {
+    const Scenario s = loadScenario(kScenarios + f);
+    const long ticks = s.numTicks() - 100;  // every fault lies after the warm-up
+    EXPECT_EQ(allocationsPerRun(s, ticks), 0) << f;
+  }
+  const Scenario stuck = loadScenario(kScenarios + "fault_stuck_servo.yaml", {"vehicle.servo.response=second_order"});
+  EXPECT_EQ(allocationsPerRun(stuck, 3000), 0);
+}
