@@ -643,11 +643,6 @@ int main(int argc, char** argv) {
       for (const Command& c : kCommands) {
         if (first == c.name) return c.run(argc - 1, argv + 1);
       }
-      if (first == "envelope") {
-      if (first == "batch") {
-        printError(fmt::format("the '{}' command is not part of this version yet (see README)", first));
-        return kExitBadInput;
-      }
     }
     return runCommand(argc, argv);
   } catch (const std::exception& e) {

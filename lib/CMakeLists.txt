@@ -31,6 +31,10 @@ add_library(morpheus
   morpheus/control/allocation.cpp
   morpheus/control/envelope.cpp
   morpheus/control/envelope_report.cpp
+  morpheus/control/fault_allocation.cpp
+  morpheus/model/faults.cpp
+  morpheus/scenario/faults_yaml.cpp
+  morpheus/sim/faults_sim.cpp
   morpheus/control/trajectory.cpp
   morpheus/world/mesh.cpp
   morpheus/world/world.cpp

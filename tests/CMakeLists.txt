@@ -20,6 +20,7 @@ add_executable(morpheus_tests
   test_flights.cpp
   test_batch.cpp
   test_batch_cli.cpp
+  test_faults.cpp
 )
 target_compile_options(morpheus_tests PRIVATE ${MORPHEUS_WARNINGS})
 target_link_libraries(morpheus_tests PRIVATE morpheus GTest::gtest_main yaml-cpp fcl)

@@ -12,6 +12,7 @@
 #include "morpheus/io/yaml_reader.hpp"
 #include "morpheus/scenario/export_yaml.hpp"
 #include "morpheus/scenario/trajectory_yaml.hpp"
+#include "morpheus/scenario/faults_yaml.hpp"
 #include "morpheus/scenario/world_yaml.hpp"
 #include "morpheus/scenario/sweep_yaml.hpp"
 
@@ -877,7 +878,7 @@ std::vector<KeySpec> limitsAndOutputKeys() {
 std::vector<KeySpec> buildScenarioKeys() {
   std::vector<KeySpec> keys;
   for (auto&& section : {topAndStateKeys(), controllerKeys(), trajectoryKeys(), allocatorKeys(), integratorKeys(),
-                         worldKeys(), limitsAndOutputKeys(), exportKeys(), sweepKeys()}) {
+                         worldKeys(), faultKeys(), limitsAndOutputKeys(), exportKeys(), sweepKeys()}) {
     keys.insert(keys.end(), section.begin(), section.end());
   }
   return keys;
@@ -940,6 +941,7 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& s
   readLimits(top, s);
   readWorld(top, dir, s);
   readCamera(top, s);
+  readFaults(top, s);
   readExpect(top, s);
   readSweep(top, root, dir, s);
   top.finish();

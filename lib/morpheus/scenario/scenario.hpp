@@ -107,6 +107,7 @@ struct Scenario {
   Limits limits;
   WorldConfig world;           // meshes loaded at scenario load
   CameraTarget camera_target;  // with the vehicle's camera
+  FaultSchedule faults;        // actuator faults (scenario `faults`, docs/faults.md)
   std::vector<Expectation> expect;
   SweepSpec sweep;           // `sweep:` (batch only; a single run ignores it)
   std::string vehicle_file;  // the vehicle file read, "" when none (batch ids hash its contents)

@@ -15,6 +15,7 @@
 #include "morpheus/model/camera.hpp"
 #include "morpheus/model/contact.hpp"
 #include "morpheus/scenario/scenario.hpp"
+#include "morpheus/sim/faults_sim.hpp"
 #include "morpheus/world/world.hpp"
 
 namespace morpheus {
@@ -65,6 +66,12 @@ class Simulation {
   const StateVector& state() const { return x_; }
   StateVector& state() { return x_; }
   const ActuatorCommand& command() const { return cmd_; }
+  // What the plant receives: the command with dead motors at 0 and stuck servos at their angle
+  // (equal to command() without faults).
+  const ActuatorCommand& plantCommand() const { return plant_cmd_; }
+  // The fault schedule's run-time state (scenario `faults`), or nullptr without faults.
+  const FaultRunner* faults() const { return faults_.get(); }
+  FaultRunner* faults() { return faults_.get(); }
   const Integrator& integrator() const { return integrator_; }
   // Stop requests reach into a tick (Integrator::setStopFlag): integrateTick() then returns false
   // with integrator().stopped() true and the state still that of tick().
@@ -122,6 +129,9 @@ class Simulation {
   bool have_command_ = false;
   void closedLoopCommand(const WrenchCommand* wrench_B = nullptr);
   void externalActuatorCommand(const ActuatorCommand& cmd);  // sim/run.cpp
+  ActuatorCommand plant_cmd_;
+  std::unique_ptr<FaultRunner> faults_;
+  void updatePlantCommand();
   // The world, and what the last sample* calls found.
   std::unique_ptr<World> world_;
   ContactSample contact_;
@@ -173,7 +183,7 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options);
 std::vector<std::string> csvColumns(const Scenario& scenario);
 // A CSV row (csvColumns() order) of the simulation's current tick into row (kMaxCsvColumns
 // entries); returns the number of columns.
-constexpr int kMaxCsvColumns = 96;
+constexpr int kMaxCsvColumns = 128;
 int fillRow(const Simulation& sim, double* row);
 
 // Whether a run that logs `rows` CSV rows formats them on a writer thread: output.writer_thread,
