@@ -135,7 +135,7 @@ BatchPlan planBatch(const std::vector<std::string>& paths, const std::vector<std
     try {
       s = loadScenario(file, sets);
     } catch (const InputError& e) {
-      plan.errors.push_back(e.what());
+      plan.errors.emplace_back(e.what());
       continue;
     }
     const auto [it, fresh] = names.emplace(s.name, file);
@@ -259,6 +259,7 @@ pid_t spawnRun(BatchRun& run, const RunnerOptions& opt) {
   std::vector<std::string> args = {opt.exe, run.file[0] == '-' ? "./" + run.file : run.file, "--out=" + dir, "--quiet"};
   for (const std::string& s : run.sets) args.push_back("--set=" + s);
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   posix_spawn_file_actions_t fa;
@@ -295,8 +296,9 @@ int runBatch(const std::vector<BatchRun*>& runs, const RunnerOptions& opt) {
   std::size_t next = 0;
   int forwarded = 0, killed = 0;
   auto last_tick = std::chrono::steady_clock::now();
-  while (next < runs.size() || !running.empty()) {
+  for (;;) {
     const int sig = opt.stop_signal ? static_cast<int>(*opt.stop_signal) : 0;
+    if (running.empty() && (sig != 0 || next == runs.size())) break;
     if (sig != 0 && forwarded == 0) {
       for (const auto& [pid, run] : running) ::kill(pid, sig);
       forwarded = sig;
@@ -320,6 +322,12 @@ int runBatch(const std::vector<BatchRun*>& runs, const RunnerOptions& opt) {
       BatchRun* run = running[pid];
       running.erase(pid);
       readRunResult(*run, opt.out_dir + "/" + run->dir, status);
+      // Killed by the signal the batch forwarded (before its handler was installed): stopped.
+      if (run->status == "crashed" && forwarded != 0 && WIFSIGNALED(status) &&
+          (WTERMSIG(status) == forwarded || WTERMSIG(status) == SIGKILL)) {
+        run->status = "interrupted";
+        run->message = fmt::format("stopped by signal {} (forwarded by the batch)", WTERMSIG(status));
+      }
       if (opt.on_done) opt.on_done(*run);
       continue;
     }

@@ -17,6 +17,7 @@ const char* outcomeWord(const BatchRun& r) {
   if (r.status == "expectation_failed") return "FAIL";
   if (r.status == "collision") return "COLLISION";
   if (r.status == "not_run") return "not run";
+  if (r.status == "interrupted") return "STOPPED";
   return "ERROR";
 }
 

@@ -94,7 +94,7 @@ std::string scaledText(const SweepParameter& p, double f) {
   for (int r = 0; r < p.rows; ++r) {
     if (p.rank == 2) text += r == 0 ? "[" : ", [";
     for (int c = 0; c < p.cols; ++c) {
-      text += (c == 0 ? "" : ", ") + formatNumber(p.nominal[static_cast<std::size_t>(r * p.cols + c)] * f);
+      text += (c == 0 ? "" : ", ") + formatNumber(p.nominal[static_cast<std::size_t>(r) * static_cast<std::size_t>(p.cols) + static_cast<std::size_t>(c)] * f);
     }
     if (p.rank == 2) text += "]";
   }
