@@ -5,14 +5,18 @@ add_library(morpheus
   morpheus/model/contact.cpp
   morpheus/model/actuator_flow.cpp
   morpheus/model/camera.cpp
+  morpheus/model/aero.cpp
+  morpheus/model/wind.cpp
   morpheus/integrate/nvector_ops.cpp
   morpheus/integrate/integrator.cpp
   morpheus/scenario/scenario.cpp
   morpheus/scenario/trajectory_yaml.cpp
   morpheus/scenario/world_yaml.cpp
+  morpheus/scenario/wind_yaml.cpp
   morpheus/sim/simulation.cpp
   morpheus/sim/metrics.cpp
   morpheus/sim/summary_world.cpp
+  morpheus/sim/wind_summary.cpp
   morpheus/io/output.cpp
   morpheus/control/controller.cpp
   morpheus/control/allocation.cpp

@@ -17,6 +17,7 @@ add_executable(morpheus_tests
   test_trajectory.cpp
   test_trajectory_cli.cpp
   test_flights.cpp
+  test_wind.cpp
 )
 target_compile_options(morpheus_tests PRIVATE ${MORPHEUS_WARNINGS})
 target_link_libraries(morpheus_tests PRIVATE morpheus GTest::gtest_main yaml-cpp fcl)

@@ -122,6 +122,19 @@ TEST(NoAllocation, ClosedLoopTicks) {
   EXPECT_EQ(allocationsPerRun(s, 20000, true), 0) << "writer thread";
 }
 
+TEST(NoAllocation, WindyTicks) {
+  // Mean wind, turbulence drawn at every tick and a gust over the counted ticks, with the body drag
+  // in both right-hand sides (the exact-actuator one and the full state) and in RK4.
+  for (const char* method : {"cvode_adams", "arkode_erk", "rk4"}) {
+    const Scenario s = loadScenario(kScenarios + "gusty_hover.yaml",
+                                    {std::string("integrator.method=") + method, "duration=5",
+                                     "environment.wind.gusts=[{t: 0.5, amplitude: [0, 3, 0], duration: 1.0}]"});
+    EXPECT_EQ(allocationsPerRun(s, 2000), 0) << method;
+  }
+  const Scenario full = loadScenario(kScenarios + "gusty_hover.yaml", {"integrator.exact_actuators=false", "duration=5"});
+  EXPECT_EQ(allocationsPerRun(full, 2000), 0) << "full state";
+}
+
 TEST(NoAllocation, OpenLoopTicks) {
   const Scenario s = loadScenario(kScenarios + "open_loop_manoeuvre.yaml");
   EXPECT_EQ(allocationsPerRun(s, 5000), 0);

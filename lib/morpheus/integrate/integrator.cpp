@@ -112,6 +112,7 @@ struct Integrator::Cvode {
   StateVector x_last;                    // reduced: the full state the last tick returned
   const ActuatorCommand* cmd = nullptr;  // the held input during one advance()
   ActuatorCommand cmd_last;              // the input held over the last tick
+  Eigen::Vector3d wind_last = Eigen::Vector3d::Zero();  // the wind held over the last tick (Model::wind_W)
   const ContactPatch* patch = nullptr;   // contact: the integrator's patch, else nullptr
   double t_last = 0.0;                   // where the last tick ended
   double h0_last = 0.0;                  // first step taken after the last restart, s
@@ -556,6 +557,11 @@ bool Integrator::advanceCvode(double t0, double t1, const ActuatorCommand& cmd, 
   } else {
     if (same_state) same_state = sameCommand(cmd, c.cmd_last);
     for (int k = 0; same_state && k < idx::kSize; ++k) same_state = y[k] == x[k];
+  }
+  // A new held wind makes the drag jump at t0 (docs/wind.md): restart there too.
+  if (model_.wind_W) {
+    same_state = same_state && *model_.wind_W == c.wind_last;
+    c.wind_last = *model_.wind_W;
   }
   c.cmd_last = cmd;
   c.cmd = &c.cmd_last;

@@ -169,6 +169,12 @@ void reducedRhs(const Model& m, const ActuatorFlow& flow, double t, const double
     s.f_B += c.f_B;
     s.tau_B += c.tau_B;
   }
+  if (m.drag_on) {
+    Eigen::Vector3d f_aero_B, tau_aero_B;
+    aeroWrench(m, q_WB.normalized(), y + ridx::kV, f_aero_B, tau_aero_B);
+    s.f_B += f_aero_B;
+    s.tau_B += tau_aero_B;
+  }
   Eigen::Map<Eigen::Vector3d>(ydot + ridx::kP) = Eigen::Map<const Eigen::Vector3d>(y + ridx::kV);
   // As in rhs(): rotate with the normalised quaternion.
   Eigen::Map<Eigen::Vector3d>(ydot + ridx::kV) = m.g_W + q_WB.normalized() * s.f_B / m.mass;

@@ -15,7 +15,15 @@ Model::Model(const VehicleParams& p, bool ideal, const Eigen::Vector3d& gravity_
       J_B(p.inertia),
       J_B_inv(p.inertia.inverse()),
       p_BA(p.arm_positions),
-      spin{+1, -1, +1, -1, +1, -1, +1, -1} {}
+      spin{+1, -1, +1, -1, +1, -1, +1, -1},
+      drag_on(p.drag.active()) {}
+
+void aeroWrench(const Model& m, const Eigen::Quaterniond& q_WB, const double* v_W, Eigen::Vector3d& f_B,
+                Eigen::Vector3d& tau_B) {
+  Eigen::Vector3d v_air_W = Eigen::Map<const Eigen::Vector3d>(v_W);
+  if (m.wind_W) v_air_W -= *m.wind_W;
+  bodyDrag(m.params.drag, q_WB.conjugate() * v_air_W, f_B, tau_B);
+}
 
 Eigen::Vector3d thrustDirection(double a, double b) {
   const double sa = std::sin(a), ca = std::cos(a), sb = std::sin(b), cb = std::cos(b);
@@ -232,6 +240,10 @@ inline void rhsImpl(const Model& m, const ActuatorCommand& cmd, const double* x,
 
   const Eigen::Map<const Eigen::Vector3d> v_W(x + idx::kV);
   const Eigen::Quaterniond q_WB(x[idx::kQ], x[idx::kQ + 1], x[idx::kQ + 2], x[idx::kQ + 3]);
+  if (m.drag_on) {
+    aeroWrench(m, q_WB.normalized(), x + idx::kV, wr.f_aero_B, wr.tau_aero_B);
+    wr.f_B += wr.f_aero_B;
+  }
   const Eigen::Vector3d w_B = Eigen::Map<const Eigen::Vector3d>(x + idx::kW);
 
   Eigen::Map<Eigen::Vector3d>(xdot + idx::kP) = v_W;
@@ -243,6 +255,7 @@ inline void rhsImpl(const Model& m, const ActuatorCommand& cmd, const double* x,
   // add tau_contact_B = 0 and turn a -0 into +0).
   Eigen::Vector3d tau_B = wr.tau_lever_B + wr.tau_drag_B + wr.tau_rotor_B;
   if constexpr (kContact) tau_B += wr.tau_contact_B;
+  if (m.drag_on) tau_B += wr.tau_aero_B;
   Eigen::Map<Eigen::Vector3d>(xdot + idx::kW) = m.J_B_inv * (tau_B - w_B.cross(Jw));
   if (wrench_out) *wrench_out = wr;
 }

@@ -115,7 +115,9 @@ struct BodyWrench {
   Eigen::Vector3d tau_rotor_B = Eigen::Vector3d::Zero();   // N m, -(h' + w x h)
   Eigen::Vector3d f_contact_B = Eigen::Vector3d::Zero();   // N, tool-tip contact force (in f_B)
   Eigen::Vector3d tau_contact_B = Eigen::Vector3d::Zero(); // N m, its moment p_BC x f_contact_B
-  Eigen::Vector3d tau_B() const { return tau_lever_B + tau_drag_B + tau_rotor_B + tau_contact_B; }
+  Eigen::Vector3d f_aero_B = Eigen::Vector3d::Zero();      // N, body drag in the wind (in f_B; model/aero.hpp)
+  Eigen::Vector3d tau_aero_B = Eigen::Vector3d::Zero();    // N m, its moment about the centre of mass
+  Eigen::Vector3d tau_B() const { return tau_lever_B + tau_drag_B + tau_rotor_B + tau_contact_B + tau_aero_B; }
 };
 
 // Constant, validated model (structure and parameters). Build once; step many times.
@@ -131,7 +133,15 @@ struct Model {
   Eigen::Matrix3d J_B_inv;        // 1/(kg m^2)
   std::array<Eigen::Vector3d, 4> p_BA;  // m
   std::array<double, 8> spin;     // s_j = +1 upper, -1 lower
+  // Body drag (params.drag active): on the velocity relative to the wind held over the tick,
+  // *wind_W (m/s, W; set by the owner of the wind, sim/simulation_wind.cpp), still air when null.
+  bool drag_on;
+  const Eigen::Vector3d* wind_W = nullptr;
 };
+
+// The body drag wrench (model/aero.hpp) at velocity v_W with the normalised attitude q_WB.
+void aeroWrench(const Model& model, const Eigen::Quaterniond& q_WB, const double* v_W, Eigen::Vector3d& f_B,
+                Eigen::Vector3d& tau_B);
 
 // Thrust direction of a gimbal at (alpha, beta), in B, and its partial derivatives.
 Eigen::Vector3d thrustDirection(double alpha, double beta);

@@ -157,7 +157,7 @@ const std::vector<KeySpec>& vehicleKeys() {
   };
   static const std::vector<KeySpec> all = [] {
     std::vector<KeySpec> k = keys;
-    for (auto&& section : {shapeKeys(d), toolKeys(d), cameraKeys(d)}) k.insert(k.end(), section.begin(), section.end());
+    for (auto&& section : {shapeKeys(d), toolKeys(d), cameraKeys(d), dragKeys(d.drag)}) k.insert(k.end(), section.begin(), section.end());
     return k;
   }();
   return all;
@@ -230,7 +230,8 @@ void applyPartsYaml(MapReader& r, VehicleParams& p) {
   const std::pair<const char*, void (*)(MapReader&, VehicleParams&)> sections[] = {
       {"shapes", [](MapReader& m, VehicleParams& v) { applyShapesYaml(m, v.shapes); }},
       {"tool", [](MapReader& m, VehicleParams& v) { applyToolYaml(m, v.tool); }},
-      {"camera", [](MapReader& m, VehicleParams& v) { applyCameraYaml(m, v.camera); }}};
+      {"camera", [](MapReader& m, VehicleParams& v) { applyCameraYaml(m, v.camera); }},
+      {"drag", [](MapReader& m, VehicleParams& v) { applyDragYaml(m, v.drag); }}};
   for (const auto& [name, apply] : sections) {
     if (YAML::Node n = r.get(name)) {
       MapReader sr(n, r.childPath(name), r.source());

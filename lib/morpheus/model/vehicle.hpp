@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "morpheus/model/aero.hpp"
 #include "morpheus/model/camera.hpp"
 #include "morpheus/model/contact.hpp"
 
@@ -74,6 +75,7 @@ struct VehicleParams {
   VehicleShapes shapes;
   ToolParams tool;
   CameraParams camera;
+  DragParams drag;  // body drag (model/aero.hpp), zero by default
 
   // Per-arm maximum thrust (both rotors at speed_max), N.
   double maxArmThrust() const { return 2.0 * rotor.thrust_coefficient * rotor.speed_max * rotor.speed_max; }

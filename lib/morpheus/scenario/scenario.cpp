@@ -11,6 +11,7 @@
 
 #include "morpheus/io/yaml_reader.hpp"
 #include "morpheus/scenario/trajectory_yaml.hpp"
+#include "morpheus/scenario/wind_yaml.hpp"
 #include "morpheus/scenario/world_yaml.hpp"
 
 namespace morpheus {
@@ -345,6 +346,7 @@ void readEnvironment(MapReader& top, Scenario& s) {
   if (!n) return;
   MapReader r(n, "environment", top.source());
   r.ranged("gravity", s.gravity_W, key("environment.gravity"));
+  readWind(r, s);
   r.finish();
 }
 
@@ -698,7 +700,7 @@ std::vector<KeySpec> topAndStateKeys() {
       plain(K::kString, "description", "string", "\"\"", "recorded in summary.json"),
       required(number("duration", 1e-6, 1e9, "s", 0.0,
                       "a whole number of control periods, at most 1e11 ticks")),
-      integer("seed", 0.0, 18446744073709551615.0, 0.0, "recorded in the summary (no randomness in this version)"),
+      integer("seed", 0.0, 18446744073709551615.0, 0.0, "seeds the turbulence (`environment.wind.turbulence`); recorded in the summary"),
       plain(K::kMap, "vehicle", "path, or map", "built-in defaults",
             "a vehicle file, or a map of vehicle-file keys (Vehicle file, below) with an optional `file:` whose "
             "contents it overrides key by key"),
@@ -872,7 +874,7 @@ std::vector<KeySpec> limitsAndOutputKeys() {
 
 std::vector<KeySpec> buildScenarioKeys() {
   std::vector<KeySpec> keys;
-  for (auto&& section : {topAndStateKeys(), controllerKeys(), trajectoryKeys(), allocatorKeys(), integratorKeys(),
+  for (auto&& section : {topAndStateKeys(), windKeys(), controllerKeys(), trajectoryKeys(), allocatorKeys(), integratorKeys(),
                          worldKeys(), limitsAndOutputKeys()}) {
     keys.insert(keys.end(), section.begin(), section.end());
   }
@@ -926,6 +928,7 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& s
   validateVehicle(s.vehicle, locate(root["vehicle"] ? root["vehicle"] : root, "vehicle", src));
   readEnvironment(top, s);
   readInitial(top, s);
+  resolveWind(s);
   readController(top, s);
   readAllocator(top, s);
   s.allocator.control_period = 1.0 / s.control_rate;

@@ -14,6 +14,7 @@
 #include "morpheus/control/trajectory.hpp"
 #include "morpheus/integrate/integrator.hpp"
 #include "morpheus/model/vehicle.hpp"
+#include "morpheus/model/wind.hpp"
 #include "morpheus/world/world.hpp"
 
 namespace morpheus {
@@ -85,6 +86,7 @@ struct Scenario {
   VehicleParams vehicle;
   bool ideal_actuators = false;
   Eigen::Vector3d gravity_W = Eigen::Vector3d(0.0, 0.0, -9.81);  // m/s^2
+  WindConfig wind;  // environment.wind (scenario/wind_yaml.cpp)
   double control_rate = 1000.0;  // Hz
   enum class ControlMode { kOpenLoop, kGeometric };
   ControlMode mode = ControlMode::kOpenLoop;

@@ -17,6 +17,7 @@
 #include "morpheus/io/output.hpp"
 #include "morpheus/sim/metrics.hpp"
 #include "morpheus/sim/summary_world.hpp"
+#include "morpheus/sim/wind_summary.hpp"
 
 namespace morpheus {
 
@@ -48,6 +49,11 @@ Simulation::Simulation(const Scenario& s)
     // The one place the contact is wired: the integrator refreshes the tip's patch from the world.
     if (toolOn()) integrator_.setContactSurface(world_.get());
   }
+  if (s.wind.enabled) {
+    wind_.emplace(s.wind, s.seed);
+    model_.wind_W = &wind_W_;
+    updateWind();
+  }
   if (s.mode == Scenario::ControlMode::kGeometric) {
     allocator_.emplace(model_, s.allocator);
     // The actuators start at the command for the initial state (no start-up transient).
@@ -71,6 +77,7 @@ bool Simulation::prepareTick() {
   // when the integrator restarts at such a tick anyway; when it keeps its history across them
   // (exact actuators), q_WB is renormalised only once it drifts (applyTick).
   const bool restarts_on_change = !integrator_.keepsHistoryAcrossInputChanges();
+  updateWind();
   if (allocator_) {
     renormalizeQuaternion(x_, restarts_on_change);  // before the controller reads q_WB
     closedLoopCommand();
@@ -185,6 +192,9 @@ std::vector<std::string> csvColumns(const Scenario& s) {
   if (s.vehicle.camera.enabled) {
     for (const char* k : {"cam_err", "cam_u", "cam_v", "target_in_view"}) c.emplace_back(k);
   }
+  if (s.wind.enabled) {
+    for (const char* k : {"wind_x", "wind_y", "wind_z"}) c.emplace_back(k);
+  }
   return c;
 }
 
@@ -227,6 +237,9 @@ int fillWorldColumns(const Simulation& sim, double* row, int n) {
     row[n++] = c.u;
     row[n++] = c.v;
     row[n++] = c.in_view ? 1.0 : 0.0;
+  }
+  if (sim.windOn()) {
+    for (int k = 0; k < 3; ++k) row[n++] = sim.wind()[k];
   }
   return n;
 }
@@ -514,6 +527,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   j["integrator"] = integratorJson(s, result.stats);
   addControllerJson(s, sim, j);
   addWorldJson(s, sim, metrics, j);
+  addWindJson(s, j);
   j["metrics"] = metrics.values(sim, 0);
   const bool completed = !outcome.failed && !outcome.stopped_by && !outcome.collided;
   j["expectations"] = checkExpectations(s, sim, metrics, completed, result);

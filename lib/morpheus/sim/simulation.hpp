@@ -14,6 +14,7 @@
 #include "morpheus/integrate/integrator.hpp"
 #include "morpheus/model/camera.hpp"
 #include "morpheus/model/contact.hpp"
+#include "morpheus/model/wind.hpp"
 #include "morpheus/scenario/scenario.hpp"
 #include "morpheus/world/world.hpp"
 
@@ -89,6 +90,11 @@ class Simulation {
   static constexpr std::size_t kMaxCollisionRecords = 1024;
   const std::vector<CollisionRecord>& collisions() const { return collisions_; }
   long collisionCount() const { return collision_count_; }
+  // The wind (scenario environment.wind): the vector held over the current tick (m/s, W) and its
+  // generator (sim/wind_summary.cpp); prepareTick() updates it first.
+  bool windOn() const { return wind_.has_value(); }
+  const Eigen::Vector3d& wind() const { return wind_W_; }
+  const WindField* windField() const { return wind_ ? &*wind_ : nullptr; }
 
  private:
   const Scenario& scenario_;
@@ -118,6 +124,9 @@ class Simulation {
   int colliding_part_ = -1, colliding_object_ = -1;
   std::vector<CollisionRecord> collisions_;
   long collision_count_ = 0;
+  std::optional<WindField> wind_;
+  Eigen::Vector3d wind_W_ = Eigen::Vector3d::Zero();  // read by the right-hand side (Model::wind_W)
+  void updateWind();
 };
 
 StateVector initialState(const Scenario& s);
