@@ -27,3 +27,12 @@ trajectory:
     - {t: 0.0, position: [0.0, 0.0, 5.0], rpy: [0.0, 0.0, 0.0]}
 output:
   log_rate: 100
+# Bounds from docs/wind.md "Hover in wind" (kp = 12 N/m, kv = 8 N s/m, m = 3 kg, ||G||_inf kp =
+# 1.006): mean offset along the wind E[f_x] / kp = 0.083 m, fluctuation sd bound [0.081, 0.038,
+# 0.019] m (0.092 m together), the gust's 0.26 N peak across the wind 0.022 m: max |e_p| <=
+# 0.083 + 0.022 + 4.5 x 0.092 = 0.52 m; rms |e_p| <= 0.123 m in expectation, but a 40 s record
+# holds only ~3 correlation times L_u / V = 7.3 s along the wind, hence twice that.
+expect:
+  max_ep: {max: 0.55}
+  rms_ep: {max: 0.25}
+  max_psi: {max: 1.0e-3}

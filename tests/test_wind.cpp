@@ -319,7 +319,7 @@ HoverBound hoverBound(const Scenario& s) {
 }
 
 // Hover in a 5 m/s mean wind with moderate turbulence (scenarios/gusty_hover.yaml without its
-// gust), four seeds of 300 s after a 5 s settling time (the error's decay rate kv / 2m = 1.3 /s).
+// gust) at 250 Hz, four seeds of 300 s after a 5 s settling time (the error's decay rate kv / 2m = 1.3 /s).
 // The sample mean and standard deviation are estimates over a record of T = 1180 s of a process
 // with correlation time tau = L / V (7.3 s along the wind, 1 s vertically): the mean's standard
 // error sd sqrt(2 tau / T), the sample variance's relative one sqrt(2 tau / T); asserted within 4
@@ -329,6 +329,10 @@ TEST(Wind, HoverInWindHoldsPositionWithinTheDerivedBound) {
   s.wind.gusts.clear();
   s.duration = 300.0;
   s.output.csv = false;
+  // 250 Hz control (4 ms): the closed loop (2 rad/s) and the turbulence (below 1 rad/s) are far
+  // slower than either rate, and the test runs four times faster than at the scenario's 1 kHz.
+  s.control_rate = 250.0;
+  s.allocator.control_period = 1.0 / s.control_rate;
   const HoverBound b = hoverBound(s);
   const double settle = 5.0;
   Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum2 = Eigen::Vector3d::Zero();
