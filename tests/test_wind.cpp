@@ -380,7 +380,9 @@ TEST(Wind, SameSeedSameRunBytesOtherSeedOther) {
         test::runCommand(MORPHEUS_SIM_EXE, {std::string(MORPHEUS_SOURCE_DIR) + "/scenarios/gusty_hover.yaml", "--quiet", "--out",
                                             (tmp.path() / dir).string(), "--set", "duration=3", "--set", "seed=" + seed},
                          tmp);
-    EXPECT_EQ(r.code, 0) << r.output;
+    // 0, or 1 when the 3 s run misses the scenario's 40 s expectations (rms_ep over the start-up);
+    // the files are written either way.
+    EXPECT_TRUE(r.code == 0 || r.code == 1) << r.output;
     return test::readFile(tmp.path() / dir / "trajectory.csv");
   };
   const std::string a = run("a", "7"), b = run("b", "7"), c = run("c", "8");

@@ -24,6 +24,11 @@ void readTurbulence(MapReader& r, Scenario& s) {
   TurbulenceConfig& t = s.wind.turbulence;
   t.enabled = true;
   if (YAML::Node n = r.get("model")) readChoice(n, r.childPath("model"), src, {"dryden"});
+  t.altitude = NAN;  // resolveWind: the default
+  r.ranged("altitude", t.altitude, key("environment.wind.turbulence.altitude"));
+  t.scale_length.setConstant(NAN);
+  r.ranged("scale_lengths", t.scale_length, key("environment.wind.turbulence.scale_lengths"));
+  r.ranged("min_airspeed", t.min_airspeed, key("environment.wind.turbulence.min_airspeed"));
   const YAML::Node level = r.get("intensity"), w20 = r.get("w20"), sigma = r.get("sigma");
   if (int(bool(level)) + int(bool(w20)) + int(bool(sigma)) != 1) {
     failAt(r.node(), r.path(), src,
@@ -40,11 +45,6 @@ void readTurbulence(MapReader& r, Scenario& s) {
     t.intensity = "sigma";
     t.sigma = readVectorInRange(sigma, r.childPath("sigma"), src, 3, key("environment.wind.turbulence.sigma"));
   }
-  t.altitude = NAN;  // resolveWind: the default
-  r.ranged("altitude", t.altitude, key("environment.wind.turbulence.altitude"));
-  t.scale_length.setConstant(NAN);
-  r.ranged("scale_lengths", t.scale_length, key("environment.wind.turbulence.scale_lengths"));
-  r.ranged("min_airspeed", t.min_airspeed, key("environment.wind.turbulence.min_airspeed"));
   r.finish();
 }
 
