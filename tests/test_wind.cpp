@@ -185,7 +185,7 @@ TEST(Wind, WelchSpectraMatchTheDrydenPsds) {
     std::vector<double> P(n_seg / 2 + 1, 0.0);
     for (int seg = 0; seg < K; ++seg) {
       std::vector<cd> a(n_seg);
-      for (int i = 0; i < n_seg; ++i) a[i] = w[i] * rec.x[c][static_cast<std::size_t>(seg * n_seg / 2 + i)];
+      for (int i = 0; i < n_seg; ++i) a[i] = w[i] * rec.x[c][static_cast<std::size_t>(seg) * (n_seg / 2) + static_cast<std::size_t>(i)];
       fft(a);
       for (int j = 0; j <= n_seg / 2; ++j) P[j] += dt / (M_PI * sw2) * std::norm(a[j]) / K;
     }
