@@ -5,6 +5,8 @@ add_library(morpheus
   morpheus/model/contact.cpp
   morpheus/model/actuator_flow.cpp
   morpheus/model/camera.cpp
+  morpheus/model/aero.cpp
+  morpheus/model/wind.cpp
   morpheus/integrate/nvector_ops.cpp
   morpheus/integrate/integrator.cpp
   morpheus/scenario/scenario.cpp
@@ -18,6 +20,7 @@ add_library(morpheus
   morpheus/export/manifest.cpp
   morpheus/export/tinygltf_impl.cpp
   morpheus/scenario/envelope_input.cpp
+  morpheus/scenario/wind_yaml.cpp
   morpheus/sim/simulation.cpp
   morpheus/sim/run.cpp
   morpheus/sim/metrics.cpp
@@ -26,6 +29,7 @@ add_library(morpheus
   morpheus/batch/batch.cpp
   morpheus/batch/batch_io.cpp
   morpheus/batch/batch_report.cpp
+  morpheus/sim/wind_summary.cpp
   morpheus/io/output.cpp
   morpheus/control/controller.cpp
   morpheus/control/allocation.cpp

@@ -21,6 +21,7 @@
 #include "morpheus/sim/metrics.hpp"
 #include "morpheus/sim/run.hpp"
 #include "morpheus/sim/summary_world.hpp"
+#include "morpheus/sim/wind_summary.hpp"
 
 namespace morpheus {
 
@@ -51,6 +52,11 @@ Simulation::Simulation(const Scenario& s)
     collisions_.reserve(kMaxCollisionRecords);
     // The one place the contact is wired: the integrator refreshes the tip's patch from the world.
     if (toolOn()) integrator_.setContactSurface(world_.get());
+  }
+  if (s.wind.enabled) {
+    wind_.emplace(s.wind, s.seed);
+    model_.wind_W = &wind_W_;
+    updateWind();
   }
   if (s.mode == Scenario::ControlMode::kGeometric) {
     allocator_.emplace(model_, s.allocator);
@@ -93,6 +99,7 @@ bool Simulation::prepareTick(const ExternalCommand& external) {
   const bool restarts_on_change = !integrator_.keepsHistoryAcrossInputChanges();
   // Faults due at this tick change the plant (the integrator restarts: its right-hand side jumps).
   if (faults_ && faults_->update(time(), model_, x_)) integrator_.restartNextTick();
+  updateWind();
   if (allocator_) {
     renormalizeQuaternion(x_, restarts_on_change);  // before the controller reads q_WB
     if (external.actuators) {
@@ -213,6 +220,9 @@ std::vector<std::string> csvColumns(const Scenario& s) {
   if (s.vehicle.camera.enabled) {
     for (const char* k : {"cam_err", "cam_u", "cam_v", "target_in_view"}) c.emplace_back(k);
   }
+  if (s.wind.enabled) {
+    for (const char* k : {"wind_x", "wind_y", "wind_z"}) c.emplace_back(k);
+  }
   if (!s.faults.empty()) {
     for (auto& k : faultColumns()) c.push_back(std::move(k));
   }
@@ -256,6 +266,9 @@ int fillWorldColumns(const Simulation& sim, double* row, int n) {
     row[n++] = c.u;
     row[n++] = c.v;
     row[n++] = c.in_view ? 1.0 : 0.0;
+  }
+  if (sim.windOn()) {
+    for (int k = 0; k < 3; ++k) row[n++] = sim.wind()[k];
   }
   return n;
 }
@@ -614,6 +627,7 @@ RunResult Run::Impl::finish() {
   addControllerJson(s, sim, j);
   addWorldJson(s, sim, metrics, j);
   if (sim.faults()) j["faults"] = sim.faults()->summaryJson();
+  addWindJson(s, j);
   j["metrics"] = metrics.values(sim, 0);
   const bool completed = !outcome.failed && !outcome.stopped_by && !outcome.collided && !by_caller;
   j["expectations"] = checkExpectations(s, sim, metrics, completed, result);
