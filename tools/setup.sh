@@ -32,8 +32,14 @@ fi
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j"$(nproc)"
 # The Khronos glTF-Validator for the export tests (tools/gltf, pinned in its package-lock.json).
-if command -v npm >/dev/null; then (cd tools/gltf && npm ci --no-audit --no-fund --silent); else echo "setup: npm (node 20) is missing: the glTF validator (tools/gltf) is not installed" >&2; fi
+# npm ci only when node_modules is missing or older than the lockfile (setup.sh runs before every
+# test run: the README's test command).
+npm_ci() {
+  [ -f "$1/node_modules/.package-lock.json" ] && [ "$1/node_modules/.package-lock.json" -nt "$1/package-lock.json" ] && return 0
+  (cd "$1" && npm ci --no-audit --no-fund --silent)
+}
+if command -v npm >/dev/null; then npm_ci tools/gltf; else echo "setup: npm (node 20) is missing: the glTF validator (tools/gltf) is not installed" >&2; fi
 
 # The browser viewer (tools/viewer: three.js, esbuild, playwright-core from the committed lockfile;
 # node 20 + npm from the machine, never Debian's npm): install and bundle into tools/viewer/dist.
-if command -v npm >/dev/null; then (cd tools/viewer && npm ci --no-audit --no-fund && npm run build); else echo "setup: npm missing: the viewer (tools/view, tools/render_frames) is not built" >&2; fi
+if command -v npm >/dev/null; then npm_ci tools/viewer && (cd tools/viewer && npm run --silent build); else echo "setup: npm missing: the viewer (tools/view, tools/render_frames) is not built" >&2; fi
