@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -84,14 +85,39 @@ std::vector<std::string> keyMetrics(const Scenario& s) {
   return names;
 }
 
-// The runs of one scenario file (a sweep's points validated one by one).
+// Each sweep point's error ("" when it loads), computed on up to usableCores() threads: a load
+// reads and checks the scenario and its meshes (tens of ms with a mesh), and all of them come
+// before any run starts. Every point is validated by its own loadScenario (no shared state);
+// the errors are reported in the points' order whatever the threads' timing.
+std::vector<std::string> sweepPointErrors(const std::string& file, const std::vector<BatchRun>& runs) {
+  std::vector<std::string> errors(runs.size());
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t i = next++; i < runs.size(); i = next++) {
+      try {
+        loadScenario(file, runs[i].sets);
+      } catch (const InputError& e) {
+        std::string point;
+        for (const SweepValue& v : runs[i].params) point += (point.empty() ? "" : ", ") + v.set;
+        errors[i] = fmt::format("{}: sweep run {} ({}): {}", file, runs[i].sweep_index, point, e.what());
+      }
+    }
+  };
+  const std::size_t n_threads = std::min<std::size_t>(static_cast<std::size_t>(usableCores()), runs.size());
+  std::vector<std::thread> threads;
+  for (std::size_t t = 1; t < n_threads; ++t) threads.emplace_back(worker);
+  worker();
+  for (std::thread& t : threads) t.join();
+  return errors;
+}
+
+// The runs of one scenario file (a sweep's points each validated with its parameters).
 void planFile(const std::string& file, const Scenario& s, const std::vector<std::string>& sets, BatchPlan& plan) {
   const long n = s.sweep.empty() ? 0 : sweepRunCount(s.sweep);
-  constexpr int kMaxErrorsPerSweep = 10;
-  int bad = 0;
+  std::vector<BatchRun> runs;
   for (long i = 0; i < std::max(n, 1L); ++i) {
     BatchRun r;
-    r.index = static_cast<long>(plan.runs.size());
+    r.index = static_cast<long>(plan.runs.size() + runs.size());
     r.scenario = s.name;
     r.file = file;
     r.sets = sets;
@@ -107,19 +133,20 @@ void planFile(const std::string& file, const Scenario& s, const std::vector<std:
         }
       }
       r.dir = s.name + "/" + std::to_string(i);
-      try {
-        loadScenario(file, r.sets);
-      } catch (const InputError& e) {
-        std::string point;
-        for (const SweepValue& v : r.params) point += (point.empty() ? "" : ", ") + v.set;
-        if (++bad <= kMaxErrorsPerSweep) plan.errors.push_back(fmt::format("{}: sweep run {} ({}): {}", file, i, point, e.what()));
-      }
     }
-    plan.runs.push_back(std::move(r));
+    runs.push_back(std::move(r));
   }
-  if (bad > kMaxErrorsPerSweep) {
-    plan.errors.push_back(fmt::format("{}: {} more sweep runs are invalid", file, bad - kMaxErrorsPerSweep));
+  if (n > 0) {
+    constexpr int kMaxErrorsPerSweep = 10;
+    int bad = 0;
+    for (const std::string& e : sweepPointErrors(file, runs)) {
+      if (!e.empty() && ++bad <= kMaxErrorsPerSweep) plan.errors.push_back(e);
+    }
+    if (bad > kMaxErrorsPerSweep) {
+      plan.errors.push_back(fmt::format("{}: {} more sweep runs are invalid", file, bad - kMaxErrorsPerSweep));
+    }
   }
+  for (BatchRun& r : runs) plan.runs.push_back(std::move(r));
 }
 
 }  // namespace
