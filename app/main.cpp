@@ -483,6 +483,7 @@ int mergeCommand(int argc, char** argv) {
   BatchSummary m;
   try {
     std::vector<BatchSummary> shards;
+    shards.reserve(dirs.size());
     for (const std::string& d : dirs) shards.push_back(readBatchJson(d + "/batch.json"));
     m = mergeShards(shards, dirs);
   } catch (const InputError& e) {

@@ -89,7 +89,9 @@ TEST(EnvelopeNominal, TorqueClosedForms) {
       EXPECT_GE(s->min, 80.0 * lx * ly / r * (1.0 - 1e-6));  // nothing below the diagonal's value
       EXPECT_LE(s->max, 80.0 * r * (1.0 + 1e-6));            // nothing above yaw's
     }
-    if (lx == ly) EXPECT_NEAR(e.torque_opt.ratio, 0.5, 0.005);
+    if (lx == ly) {
+      EXPECT_NEAR(e.torque_opt.ratio, 0.5, 0.005);
+    }
     // Per axis (exact directions): roll 4 T ly, pitch 4 T lx, yaw 4 T r, the diagonal 4 T lx ly / r.
     const Eigen::Vector3d axes[4] = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(),
                                      Eigen::Vector3d(lx, ly, 0) / r};
