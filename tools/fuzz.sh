@@ -37,7 +37,7 @@ mkdir -p "$OUT/obj"
 SAN=(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
 CXXFLAGS=(-std=c++17 -g -O1 "${SAN[@]}"
   -I"$ROOT/lib" -I/usr/include/eigen3
-  -DMORPHEUS_VERSION=\"fuzz\" -DMORPHEUS_SOURCE_DIR=\""$ROOT"\")
+  -DMORPHEUS_VERSION=\"fuzz\" -DMORPHEUS_SOURCE_DIR=\""$ROOT"\" -DMORPHEUS_MESH_DIR=\""$ROOT/meshes"\")
 LIBS=(-lyaml-cpp -lsundials_cvode -lsundials_arkode -lsundials_nvecserial -lfmt -lassimp -lfcl -lccd -loctomap -loctomath)
 
 # ---- build -------------------------------------------------------------------------------
