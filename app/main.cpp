@@ -89,10 +89,12 @@ bool optionValuesOk(int argc, char** argv, std::initializer_list<std::string> va
   return true;
 }
 
-// Parse; `done` when the command ends here (help, version, or a parse error: exit 2).
-int parseOrExit(CLI::App& app, int argc, char** argv, bool& done) {
+// Parse; `done` when the command ends here (help, version, or a parse error: exit 2). `valued`:
+// the command's options that take a value (optionValuesOk).
+int parseOrExit(CLI::App& app, int argc, char** argv, bool& done,
+                std::initializer_list<std::string> valued = {"--out", "--set"}) {
   done = true;
-  if (!optionValuesOk(argc, argv, {"--out", "--set", "--fault", "--directions"})) return kExitBadInput;
+  if (!optionValuesOk(argc, argv, valued)) return kExitBadInput;
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -365,18 +367,10 @@ int parseBatchArgs(int argc, char** argv, BatchArgs& a, bool& done) {
   app.add_option("--write-baseline", a.write_baseline, "Record this batch's metrics as a baseline FILE")->allow_extra_args(false);
   app.add_option("--tolerance", a.tolerances, "METRIC=ABS,REL for --baseline (repeatable)")->allow_extra_args(false);
   app.add_flag("--quiet", a.quiet, "Only failures, drifts and errors (no result lines, no progress)");
+  const int rc = parseOrExit(app, argc, argv, done,
+                             {"--out", "--set", "--jobs", "--shard", "--junit", "--baseline", "--write-baseline", "--tolerance"});
+  if (done) return rc;
   done = true;
-  if (!optionValuesOk(argc, argv, {"--out", "--set", "--jobs", "--shard", "--junit", "--baseline", "--write-baseline", "--tolerance"})) {
-    return kExitBadInput;
-  }
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return kExitBadInput;
-  }
   if (!a.shard.empty() && !parseShard(a.shard, a.shard_k, a.shard_n)) {
     printError(fmt::format("--shard '{}': expected K/N with 0 <= K < N (e.g. --shard 0/4 ... --shard 3/4)", a.shard));
     return kExitBadInput;
@@ -471,15 +465,9 @@ int mergeCommand(int argc, char** argv) {
   app.add_option("--out", out, "Output directory of the merged batch.csv and batch.json (default out/merged)")->allow_extra_args(false);
   app.add_option("--junit", junit, "Write JUnit XML to FILE")->allow_extra_args(false);
   app.add_flag("--quiet", quiet, "No totals line");
-  if (!optionValuesOk(argc, argv, {"--out", "--junit"})) return kExitBadInput;
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return kExitBadInput;
-  }
+  bool done = false;
+  const int rc = parseOrExit(app, argc, argv, done, {"--out", "--junit"});
+  if (done) return rc;
   BatchSummary m;
   try {
     std::vector<BatchSummary> shards;
@@ -606,7 +594,7 @@ int envelopeCommand(int argc, char** argv) {
   app.add_flag("--no-plot", a.no_plot, "Write no figures (no Python needed)");
   app.add_flag("--quiet", a.quiet, "Print no table");
   bool done = false;
-  const int rc = parseOrExit(app, argc, argv, done);
+  const int rc = parseOrExit(app, argc, argv, done, {"--out", "--set", "--fault", "--directions"});
   if (done) return rc;
   try {
     const EnvelopeInput in = loadEnvelopeInput(a.input, a.sets);
