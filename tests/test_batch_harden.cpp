@@ -166,9 +166,7 @@ struct LongBatch {
 
 // ---- A: batch.json validated; merge never overwrites an input --------------------------------
 
-// DISABLED: its last case (run entries duplicated within total_runs) is not refused by readBatchJson:
-// repeated run indices are a validation gap to close in batch_io.cpp, then re-enable (2026-12-20)
-TEST(BatchJsonRead, DISABLED_EveryFieldIsCheckedNamingTheFileAndTheField) {
+TEST(BatchJsonRead, EveryFieldIsCheckedNamingTheFileAndTheField) {
   TempDir tmp("morpheus_bj");
   const fs::path f = tmp.path() / "batch.json";
   struct Case {
@@ -197,7 +195,9 @@ TEST(BatchJsonRead, DISABLED_EveryFieldIsCheckedNamingTheFileAndTheField) {
       {[](nlohmann::json& j) { j["runs"][0]["sets"] = {1}; }, "'runs[0].sets[0]': expected a string"},
       {[](nlohmann::json& j) { j["runs"][0]["failed_expectations"] = {{{"metric", "x"}}}; }, "'runs[0].failed_expectations[0].value'"},
       {[](nlohmann::json& j) { j["runs"] = nlohmann::json::object(); }, "'runs': expected an array"},
-      {[](nlohmann::json& j) { j["runs"].push_back(j["runs"][0]); j["runs"].push_back(j["runs"][0]); }, "'runs': expected at most total_runs"},
+      {[](nlohmann::json& j) { j["runs"].push_back(j["runs"][0]); }, "'runs[2].index': expected an index not already given by runs[0]"},
+      {[](nlohmann::json& j) { j["runs"][1]["index"] = 0; }, "'runs[1].index': expected an index not already given by runs[0]"},
+      {[](nlohmann::json& j) { for (int r = 0; r < 3; ++r) j["runs"].push_back(j["runs"][0]); }, "'runs': expected at most total_runs"},
   };
   for (const Case& c : cases) {
     nlohmann::json j = shardJson(0);

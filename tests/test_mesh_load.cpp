@@ -53,9 +53,16 @@ std::string base64(const std::string& bytes) {
 
 // A glTF 2.0 document: one triangle (0,0,0), (1,0,0), (0,1,0) as mesh 0; `nodes` the node array;
 // the buffer a data URI or `buffer_uri`.
-nlohmann::json gltfDoc(const nlohmann::json& nodes, const std::string& buffer_uri = "") {
+// The one triangle's vertex positions, 3 x 3 little-endian floats.
+std::string triangleBytes() {
   const std::vector<float> v = {0, 0, 0, 1, 0, 0, 0, 1, 0};
-  const std::string bytes(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float));
+  return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float));
+}
+
+// A glTF document of one triangle under `nodes`; its buffer is `buffer_uri`, or a data URI when
+// that is empty (glb() below replaces it with the binary chunk).
+nlohmann::json gltfDoc(const nlohmann::json& nodes, const std::string& buffer_uri = "") {
+  const std::string bytes = triangleBytes();
   nlohmann::json doc = {
       {"asset", {{"version", "2.0"}}},
       {"scene", 0},
@@ -87,15 +94,23 @@ void put32(std::string& s, std::uint32_t v) {
 }
 
 // A GLB holding only a JSON chunk (buffers as data URIs).
-std::string glb(const nlohmann::json& doc) {
+// A GLB container of `doc` whose buffer 0 is its binary chunk (the triangle's bytes), as the
+// glTF 2.0 specification has it: that buffer has no uri.
+std::string glb(nlohmann::json doc) {
+  doc["buffers"][0].erase("uri");
   std::string json = doc.dump();
   while (json.size() % 4) json += ' ';
+  std::string bin = triangleBytes();
+  while (bin.size() % 4) bin += '\0';
   std::string out = "glTF";
   put32(out, 2);
-  put32(out, static_cast<std::uint32_t>(12 + 8 + json.size()));
+  put32(out, static_cast<std::uint32_t>(12 + 8 + json.size() + 8 + bin.size()));
   put32(out, static_cast<std::uint32_t>(json.size()));
-  put32(out, 0x4E4F534Au);
-  return out + json;
+  put32(out, 0x4E4F534Au);  // "JSON"
+  out += json;
+  put32(out, static_cast<std::uint32_t>(bin.size()));
+  put32(out, 0x004E4942u);  // "BIN\0"
+  return out + bin;
 }
 
 std::string loadError(const std::string& file) {
@@ -227,8 +242,7 @@ TEST(MeshLoad, ADeepNodeChainIsRefusedNotAStackOverflow) {
   EXPECT_TRUE(contains(r.output, "the node hierarchy is deeper than 256 levels")) << r.output;
 }
 
-// DISABLED: the test's GLB writer makes a buffer view out of range for assimp ("Buffer view with offset/length (0/36) is out of range"): fix the writer (2026-12-20)
-TEST(MeshLoad, DISABLED_ANodeChainAtTheDepthLimitLoadsWithEveryTransformApplied) {
+TEST(MeshLoad, ANodeChainAtTheDepthLimitLoadsWithEveryTransformApplied) {
   TempDir dir;
   const TriangleMesh m = loadMesh(write(dir, "ok.glb", glb(gltfDoc(nodeChain(kMaxMeshNodeDepth)))), "here");
   ASSERT_EQ(m.triangles.size(), 1u);

@@ -100,9 +100,6 @@ MeshPlacement sheet(const std::string& name, const Vector3d& c, const Vector3d& 
   return p;
 }
 
-// The tip's signed distance to a half-space {n . (x - x0) <= 0}.
-double planeDistance(const Vector3d& p, const Vector3d& x0, const Vector3d& n) { return n.normalized().dot(p - x0); }
-
 }  // namespace
 
 // ---- Contact as a set ------------------------------------------------------------------------

@@ -1,5 +1,6 @@
 #include "morpheus/batch/batch_io.hpp"
 
+#include <map>
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -7,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -219,8 +221,16 @@ BatchSummary readBatchJson(const std::string& path) {
   if (static_cast<long>(runs.size()) > b.total_runs) {
     f.bad("runs", fmt::format("at most total_runs = {} runs", b.total_runs), nullptr);
   }
+  // Shard k of n holds the runs i < total with i mod n = k, each at most once.
+  std::map<long, std::size_t> seen_at;  // run index -> position in runs (total_runs can be 1e8)
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    b.runs.push_back(runFrom(f, runs[i], JsonFields::index("runs", i), b.total_runs, b.shard_k, b.shard_n));
+    const std::string run_path = JsonFields::index("runs", i);
+    b.runs.push_back(runFrom(f, runs[i], run_path, b.total_runs, b.shard_k, b.shard_n));
+    const auto [at, fresh] = seen_at.emplace(b.runs.back().index, i);
+    if (!fresh) {
+      f.bad(JsonFields::join(run_path, "index"), fmt::format("an index not already given by runs[{}]", at->second),
+            &runs[i].at("index"));
+    }
   }
   return b;
 }
