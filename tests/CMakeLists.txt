@@ -1,3 +1,7 @@
+# Test code is compiled at -O1 in the optimised build types: the library under test keeps the
+# build's -O3, and -O1 costs the test sources a third less compile time.
+set(MORPHEUS_TEST_OPTIONS ${MORPHEUS_WARNINGS} $<$<OR:$<CONFIG:Release>,$<CONFIG:RelWithDebInfo>>:-O1>)
+
 add_executable(morpheus_tests
   test_yaml_reader.cpp
   test_dynamics.cpp
@@ -30,7 +34,7 @@ add_executable(morpheus_tests
   test_docs.cpp
   test_input_mistakes.cpp
 )
-target_compile_options(morpheus_tests PRIVATE ${MORPHEUS_WARNINGS})
+target_compile_options(morpheus_tests PRIVATE ${MORPHEUS_TEST_OPTIONS})
 target_link_libraries(morpheus_tests PRIVATE morpheus GTest::gtest_main yaml-cpp fcl)
 target_compile_definitions(morpheus_tests PRIVATE
   MORPHEUS_SIM_EXE="$<TARGET_FILE:morpheus-sim>"
@@ -41,7 +45,7 @@ gtest_discover_tests(morpheus_tests DISCOVERY_TIMEOUT 60)
 
 # The sensors (docs/sensors.md), in their own executable: the statistics tests run a few seconds.
 add_executable(morpheus_sensor_tests test_sensors.cpp)
-target_compile_options(morpheus_sensor_tests PRIVATE ${MORPHEUS_WARNINGS})
+target_compile_options(morpheus_sensor_tests PRIVATE ${MORPHEUS_TEST_OPTIONS})
 target_link_libraries(morpheus_sensor_tests PRIVATE morpheus GTest::gtest_main)
 target_compile_definitions(morpheus_sensor_tests PRIVATE
   MORPHEUS_SIM_EXE="$<TARGET_FILE:morpheus-sim>"
@@ -54,7 +58,7 @@ if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
   # Each executable links alloc_counter.cpp (malloc/calloc/realloc interposed and counted).
   function(morpheus_noalloc_test name)
     add_executable(${name} ${ARGN} alloc_counter.cpp)
-    target_compile_options(${name} PRIVATE ${MORPHEUS_WARNINGS})
+    target_compile_options(${name} PRIVATE ${MORPHEUS_TEST_OPTIONS})
     target_link_libraries(${name} PRIVATE morpheus GTest::gtest_main)
     target_compile_definitions(${name} PRIVATE MORPHEUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
@@ -120,7 +124,7 @@ add_test(NAME ExportValidates COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_export_va
   $<TARGET_FILE:morpheus-sim> ${PROJECT_SOURCE_DIR})
 set_tests_properties(ExportValidates PROPERTIES LABELS "browser")
 add_executable(morpheus_export_tests test_export.cpp)
-target_compile_options(morpheus_export_tests PRIVATE ${MORPHEUS_WARNINGS})
+target_compile_options(morpheus_export_tests PRIVATE ${MORPHEUS_TEST_OPTIONS})
 target_link_libraries(morpheus_export_tests PRIVATE morpheus GTest::gtest_main assimp::assimp nlohmann_json::nlohmann_json)
 target_compile_definitions(morpheus_export_tests PRIVATE MORPHEUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(morpheus_export_tests DISCOVERY_TIMEOUT 60)

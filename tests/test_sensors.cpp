@@ -431,7 +431,9 @@ TEST(SensorsCli, FilesReproducibleBySeedAndTrajectoryUnchanged) {
     const std::string file = std::string("sensor_") + f + ".csv";
     ASSERT_TRUE(fs::exists(a / file)) << file;
     EXPECT_EQ(readFile(a / file), readFile(b / file)) << file;
-    if (std::string(f) != "encoders") EXPECT_NE(readFile(a / file), readFile(c / file)) << file;
+    if (std::string(f) != "encoders") {
+      EXPECT_NE(readFile(a / file), readFile(c / file)) << file;
+    }
   }
   EXPECT_FALSE(fs::exists(none / "sensor_imu.csv"));
   // The sensors observe: the flight is the same bytes with and without them.

@@ -12,7 +12,8 @@
 # land in build-asan/fuzz/artifacts/<fuzzer>/ with the log in build-asan/fuzz/<fuzzer>.log; the
 # script then exits 1. Reproduce one with: build-asan/tests/fuzz/<fuzzer> ARTIFACT
 #
-# Environment: JOBS (parallel compiles, default nproc), FUZZERS (the harnesses to run,
+# Environment: JOBS (parallel compiles, default nproc), FUZZ_JOBS (harnesses run at once, default
+# nproc), FUZZERS (the harnesses to run,
 # space-separated, e.g. "fuzz_mesh fuzz_baseline"; default all), MORPHEUS_FUZZ_NO_RUN=1 (load only,
 # do not run the short simulation), FUZZ_ARGS (extra libFuzzer arguments).
 set -euo pipefail
@@ -73,17 +74,15 @@ rm -rf "$TMPDIR"
 mkdir -p "$TMPDIR"
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
-status=0
-summary=()
-for f in "${FUZZERS[@]}"; do
-  corpus="$OUT/corpus_${f#fuzz_}"
-  dict=()  # tests/fuzz/<name>.dict, or yaml.dict for the YAML loaders
+# One harness: runs it for SECONDS_PER_FUZZER, prints its lines and writes its summary line to
+# $OUT/$f.summary; returns 1 on a finding.
+fuzz_one() {
+  local f="$1" corpus="$OUT/corpus_${1#fuzz_}" dict=() rc done_line execs
   case "${f#fuzz_}" in scenario | vehicle) dict=(-dict="$ROOT/tests/fuzz/yaml.dict") ;; esac
   [ -f "$ROOT/tests/fuzz/${f#fuzz_}.dict" ] && dict=(-dict="$ROOT/tests/fuzz/${f#fuzz_}.dict")
   # Mesh inputs beyond 16 KiB only make iterations slower (the seeds are below it).
   case "${f#fuzz_}" in mesh) dict+=(-max_len=16384) ;; esac
-  artifacts="$OUT/artifacts/$f"
-  log="$OUT/$f.log"
+  local artifacts="$OUT/artifacts/$f" log="$OUT/$f.log"
   mkdir -p "$artifacts"
   echo "== $f: ${SECONDS_PER_FUZZER} s, corpus $(find "$corpus" -type f | wc -l) files, log ${log#"$ROOT"/}"
   set +e
@@ -97,15 +96,34 @@ for f in "${FUZZERS[@]}"; do
   execs="$(grep -E '^stat::number_of_executed_units' "$log" | tail -1 | awk '{print $2}' || true)"
   if [ "$rc" -eq 0 ]; then
     echo "   $f: ${done_line:-<no Done line>} (corpus now $(find "$corpus" -type f | wc -l) files)"
-    summary+=("$f: ok, ${execs:-?} executions")
-  else
-    status=1
-    echo "   $f: FINDING (libFuzzer exit $rc) after ${execs:-?} executions; see ${log#"$ROOT"/}"
-    grep -E '==[0-9]+==ERROR|==FINDING==|runtime error|ALARM|out-of-memory|deadly signal|Test unit written' "$log" |
-      head -10 | sed 's/^/     /' || true
-    summary+=("$f: FINDING (exit $rc), ${execs:-?} executions")
+    echo "$f: ok, ${execs:-?} executions in ${SECONDS_PER_FUZZER} s" >"$OUT/$f.summary"
+    return 0
   fi
+  echo "   $f: FINDING (libFuzzer exit $rc) after ${execs:-?} executions; see ${log#"$ROOT"/}"
+  grep -E '==[0-9]+==ERROR|==FINDING==|runtime error|ALARM|out-of-memory|deadly signal|Test unit written' "$log" |
+    head -10 | sed 's/^/     /' || true
+  echo "$f: FINDING (exit $rc), ${execs:-?} executions" >"$OUT/$f.summary"
+  return 1
+}
+
+# FUZZ_JOBS harnesses at a time (default: the number of CPUs); each is one process.
+status=0
+running=0
+for f in "${FUZZERS[@]}"; do
+  rm -f "$OUT/$f.summary"
+  if [ "$running" -ge "${FUZZ_JOBS:-$(nproc)}" ]; then
+    wait -n || status=1
+    running=$((running - 1))
+  fi
+  fuzz_one "$f" &
+  running=$((running + 1))
 done
+while [ "$running" -gt 0 ]; do
+  wait -n || status=1
+  running=$((running - 1))
+done
+summary=()
+for f in "${FUZZERS[@]}"; do summary+=("$(cat "$OUT/$f.summary" 2>/dev/null || echo "$f: no result")"); done
 
 echo "== summary (${SECONDS_PER_FUZZER} s per fuzzer)"
 printf '   %s\n' "${summary[@]}"

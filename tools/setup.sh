@@ -30,32 +30,56 @@ run_packages=(
   libeigen3-dev libyaml-cpp-dev libsundials-dev libassimp-dev libfcl-dev
   libcli11-dev libfmt-dev nlohmann-json3-dev libtinygltf-dev
 )
-# The rest: tests (GoogleTest), benchmarks, clang for the sanitizer and fuzz builds and
-# clang-tidy, Python (tools/plot, the module and its tests), JUnit
-# schema checks (xmllint), the cluster recipes (GNU parallel, Slurm, munge) and the browser tests.
+# What configuring with tests, benchmarks and the Python module needs (find_package), installed
+# with the above before the build starts.
+configure_packages=(libgtest-dev libgmock-dev libbenchmark-dev python3 python3-dev pybind11-dev)
+# The rest: clang for the sanitizer and fuzz builds and clang-tidy, Python (tools/plot, the
+# module's tests), JUnit schema checks (xmllint), the cluster recipes (GNU parallel, Slurm, munge)
+# and the browser tests. No compile needs them: they are installed while the build runs.
 test_packages=(
-  libgtest-dev libgmock-dev libbenchmark-dev
   clang clang-tidy libclang-rt-14-dev
-  python3 python3-numpy python3-matplotlib
-  python3-dev pybind11-dev python3-pytest python3-yaml
+  python3-numpy python3-matplotlib python3-pytest python3-yaml
   libxml2-utils
   parallel slurm-wlm munge
   chromium
 )
-packages=("${run_packages[@]}")
-[ "$mode" = tests ] && packages+=("${test_packages[@]}")
+first=("${run_packages[@]}")
+later=()
+[ "$mode" = tests ] && first+=("${configure_packages[@]}") && later=("${test_packages[@]}")
 
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "setup: installing ${missing[*]}" >&2
-  SUDO=""
-  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+missing() {  # missing PACKAGE...: those of them not installed
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || echo "$p"
+  done
+}
+mapfile -t first_missing < <(missing "${first[@]}")
+mapfile -t later_missing < <(missing "${later[@]}")
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO="sudo"
+apt_install() { DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "$@" >/dev/null; }
+if [ $((${#first_missing[@]} + ${#later_missing[@]})) -gt 0 ]; then
+  echo "setup: installing ${first_missing[*]} ${later_missing[*]}" >&2
   $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
 fi
+[ ${#first_missing[@]} -gt 0 ] && apt_install "${first_missing[@]}"
+# The test-only packages install in the background while the build compiles (apt is mostly
+# download and unpack); setup waits for them before it ends, and fails if they failed.
+later_pid=""
+later_log="$(mktemp "${TMPDIR:-/tmp}/morpheus-setup-apt.XXXXXX")"
+trap 'rm -f "$later_log"' EXIT
+if [ ${#later_missing[@]} -gt 0 ]; then
+  apt_install "${later_missing[@]}" >"$later_log" 2>&1 &
+  later_pid=$!
+fi
+wait_for_later() {
+  [ -n "$later_pid" ] || return 0
+  if ! wait "$later_pid"; then
+    cat "$later_log" >&2
+    echo "setup: installing ${later_missing[*]} failed" >&2
+    exit 1
+  fi
+  later_pid=""
+}
 
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
@@ -74,22 +98,44 @@ if [ "$mode" = run ]; then
   exit 0
 fi
 
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" -DMORPHEUS_BUILD_TESTS=ON \
-  -DMORPHEUS_BUILD_BENCHMARKS=ON -DMORPHEUS_BUILD_PYTHON=ON -DMORPHEUS_BUILD_EXAMPLES=ON >/dev/null
-cmake --build build -j"$(nproc)"
 
 # node packages from the committed lockfiles: the Khronos glTF-Validator (tools/gltf) and the
 # browser viewer (tools/viewer: three.js, esbuild, playwright-core), bundled into
-# tools/viewer/dist. npm ci only when node_modules is missing or older than the lockfile.
+# tools/viewer/dist. npm ci only when node_modules is missing or older than the lockfile. They
+# install in the background while the build compiles, like the test packages.
 npm_ci() {
   [ -f "$1/node_modules/.package-lock.json" ] && [ "$1/node_modules/.package-lock.json" -nt "$1/package-lock.json" ] && return 0
   (cd "$1" && npm ci --no-audit --no-fund --silent)
 }
-if command -v npm >/dev/null && command -v node >/dev/null; then
+node_packages() {
   npm_ci tools/gltf
   npm_ci tools/viewer && (cd tools/viewer && npm run --silent build)
+}
+node_pid=""
+node_log="$(mktemp "${TMPDIR:-/tmp}/morpheus-setup-npm.XXXXXX")"
+trap 'rm -f "$later_log" "$node_log"' EXIT
+if command -v npm >/dev/null && command -v node >/dev/null; then
+  node_packages >"$node_log" 2>&1 &
+  node_pid=$!
 else
   echo "setup: WARNING: node 20 with npm is not on this machine (it is a prerequisite, not installed here):" >&2
   echo "setup: the glTF validator (tools/gltf) and the viewer (tools/view, tools/render_frames) are not installed," >&2
   echo "setup: and the tests labelled browser will fail" >&2
 fi
+wait_for_node() {
+  [ -n "$node_pid" ] || return 0
+  if ! wait "$node_pid"; then
+    cat "$node_log" >&2
+    echo "setup: npm ci in tools/ failed" >&2
+    exit 1
+  fi
+  node_pid=""
+}
+
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" -DMORPHEUS_BUILD_TESTS=ON \
+  -DMORPHEUS_BUILD_BENCHMARKS=ON -DMORPHEUS_BUILD_PYTHON=ON -DMORPHEUS_BUILD_EXAMPLES=ON >/dev/null
+build_rc=0
+cmake --build build -j"$(nproc)" || build_rc=$?
+wait_for_later
+wait_for_node
+exit "$build_rc"
