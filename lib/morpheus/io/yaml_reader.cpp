@@ -387,6 +387,11 @@ KeySpec openBelow(KeySpec spec) {
   return spec;
 }
 
+KeySpec required(KeySpec spec, const char* when) {
+  spec.default_text = when;
+  return spec;
+}
+
 KeySpec note(KeySpec spec, std::string range_note) {
   spec.range_note = std::move(range_note);
   return spec;

@@ -91,6 +91,7 @@ KeySpec plain(KeySpec::Kind kind, std::string path, std::string type, std::strin
 KeySpec openBelow(KeySpec spec);                      // lo excluded
 KeySpec note(KeySpec spec, std::string range_note);  // a range text in words
 KeySpec orZero(KeySpec spec);                        // 0 accepted besides the range
+KeySpec required(KeySpec spec, const char* when = "required");  // no default: the default column says `when`
 std::string vectorText(const double* v, int n);       // "[0, 0, -9.81]"
 }  // namespace schema
 

@@ -17,8 +17,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const KeySpec& key(const std::string& path) { return keySpec(scenarioKeys(), path); }
-
 }  // namespace
 
 const std::vector<std::string>& exportPartNames() {
@@ -33,7 +31,7 @@ std::string exportPartFile(const OutputConfig& output, int part) {
 void readExportKeys(MapReader& r, Scenario& s) {
   const YamlSource& src = r.source();
   r.boolean("export", s.output.export_gltf);
-  r.ranged("export_rate", s.output.export_rate, key("output.export_rate"));
+  r.ranged("export_rate", s.output.export_rate, scenarioKey("output.export_rate"));
   r.boolean("export_spin", s.output.export_spin);
   s.output.export_meshes = MORPHEUS_MESH_DIR;
   YAML::Node dir = r.get("export_meshes");

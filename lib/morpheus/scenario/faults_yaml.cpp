@@ -8,15 +8,13 @@ namespace morpheus {
 
 namespace {
 
-const KeySpec& key(const std::string& path) { return keySpec(scenarioKeys(), path); }
-
 const std::vector<std::string> kTypes = {"rotor_dead", "rotor_thrust", "servo_stuck", "servo_rate", "arm_lost"};
 
 double readDelay(MapReader& r, double fallback) {
   double delay = fallback;
   if (YAML::Node d = r.get("detection")) {
     MapReader dr(d, r.childPath("detection"), r.source());
-    dr.ranged("delay", delay, key("faults.detection.delay"));
+    dr.ranged("delay", delay, scenarioKey("faults.detection.delay"));
     dr.finish();
   }
   return delay;
@@ -37,7 +35,7 @@ FaultEvent readEvent(MapReader& r, const Scenario& s, double global_delay) {
   FaultEvent e;
   e.where = locate(r.node(), r.path(), src);
   const YAML::Node tn = r.require("t");
-  e.t = readInRange(tn, r.childPath("t"), src, key("faults.events.t"));
+  e.t = readInRange(tn, r.childPath("t"), src, scenarioKey("faults.events.t"));
   if (e.t > s.duration) failAt(tn, r.childPath("t"), src, "expected a time within the run (duration " + formatNumber(s.duration) + " s)");
   const std::string type = readChoice(r.require("type"), r.childPath("type"), src, kTypes);
   e.kind = type == "rotor_dead"     ? FaultEvent::Kind::kRotorDead
@@ -45,13 +43,13 @@ FaultEvent readEvent(MapReader& r, const Scenario& s, double global_delay) {
            : type == "servo_stuck"  ? FaultEvent::Kind::kServoStuck
            : type == "servo_rate"   ? FaultEvent::Kind::kServoRate
                                     : FaultEvent::Kind::kArmLost;
-  e.arm = static_cast<int>(readIntegerInRange(r.require("arm"), r.childPath("arm"), src, key("faults.events.arm"))) - 1;
+  e.arm = static_cast<int>(readIntegerInRange(r.require("arm"), r.childPath("arm"), src, scenarioKey("faults.events.arm"))) - 1;
   const bool rotor = e.kind == FaultEvent::Kind::kRotorDead || e.kind == FaultEvent::Kind::kRotorThrust;
   const bool servo = e.kind == FaultEvent::Kind::kServoStuck || e.kind == FaultEvent::Kind::kServoRate;
   if (rotor) e.rotor = readChoice(r.require("rotor"), r.childPath("rotor"), src, {"upper", "lower"}) == "upper" ? 0 : 1;
   if (servo) e.servo = readChoice(r.require("servo"), r.childPath("servo"), src, {"alpha", "beta"}) == "alpha" ? 0 : 1;
   if (e.kind == FaultEvent::Kind::kRotorThrust) {
-    e.factor = readInRange(r.require("factor"), r.childPath("factor"), src, key("faults.events.factor"));
+    e.factor = readInRange(r.require("factor"), r.childPath("factor"), src, scenarioKey("faults.events.factor"));
   }
   if (e.kind == FaultEvent::Kind::kServoStuck) {
     if (YAML::Node an = r.get("angle")) {
@@ -62,7 +60,7 @@ FaultEvent readEvent(MapReader& r, const Scenario& s, double global_delay) {
   }
   if (e.kind == FaultEvent::Kind::kServoRate) {
     const YAML::Node rn = r.require("rate_max");
-    e.rate_max = readInRange(rn, r.childPath("rate_max"), src, key("faults.events.rate_max"));
+    e.rate_max = readInRange(rn, r.childPath("rate_max"), src, scenarioKey("faults.events.rate_max"));
     if (e.rate_max >= s.vehicle.servo.rate_max) {
       failAt(rn, r.childPath("rate_max"), src,
              "expected a reduced rate limit, below the vehicle's servo.rate_max = " +

@@ -299,8 +299,6 @@ YAML::Node SetWriter::defaultFor(const std::string& spec_path) {
 
 // ---- sections --------------------------------------------------------------------------
 
-const KeySpec& key(const std::string& path) { return keySpec(scenarioKeys(), path); }
-
 void readVehicle(MapReader& top, const fs::path& scenario_dir, Scenario& s) {
   YAML::Node n = top.get("vehicle");
   if (!n) return;  // built-in defaults
@@ -358,7 +356,7 @@ void readEnvironment(MapReader& top, Scenario& s) {
   YAML::Node n = top.get("environment");
   if (!n) return;
   MapReader r(n, "environment", top.source());
-  r.ranged("gravity", s.gravity_W, key("environment.gravity"));
+  r.ranged("gravity", s.gravity_W, scenarioKey("environment.gravity"));
   readWind(r, s);
   r.finish();
 }
@@ -419,7 +417,7 @@ void readGeometric(MapReader& r, Scenario& s) {
     const std::pair<const char*, Eigen::Vector3d*> gains[] = {
         {"kp", &s.gains.kp}, {"kv", &s.gains.kv}, {"kR", &s.gains.kR}, {"kw", &s.gains.kw}};
     for (const auto& [name, value] : gains) {
-      if (YAML::Node n = gr.get(name)) *value = readGain(n, gr.childPath(name), src, key(gr.childPath(name)));
+      if (YAML::Node n = gr.get(name)) *value = readGain(n, gr.childPath(name), src, scenarioKey(gr.childPath(name)));
     }
     gr.finish();
   }
@@ -443,9 +441,9 @@ void readAllocator(MapReader& top, Scenario& s) {
   if (YAML::Node g = r.get("gimbal_lock")) {
     MapReader gr(g, r.childPath("gimbal_lock"), src);
     gr.boolean("hybrid", s.allocator.gimbal_lock_hybrid);
-    gr.ranged("blend_start", s.allocator.blend_start, key("allocator.gimbal_lock.blend_start"));
-    gr.ranged("blend_full", s.allocator.blend_full, key("allocator.gimbal_lock.blend_full"));
-    gr.ranged("penalty", s.allocator.lock_penalty, key("allocator.gimbal_lock.penalty"));
+    gr.ranged("blend_start", s.allocator.blend_start, scenarioKey("allocator.gimbal_lock.blend_start"));
+    gr.ranged("blend_full", s.allocator.blend_full, scenarioKey("allocator.gimbal_lock.blend_full"));
+    gr.ranged("penalty", s.allocator.lock_penalty, scenarioKey("allocator.gimbal_lock.penalty"));
     gr.finish();
     if (!(s.allocator.blend_start < s.allocator.blend_full)) {  // each is within (0, pi/2] by its range
       failAt(g, gr.path(), src, "expected 0 < blend_start < blend_full <= pi/2 rad");
@@ -454,7 +452,7 @@ void readAllocator(MapReader& top, Scenario& s) {
   if (YAML::Node g = r.get("seam")) {
     MapReader gr(g, r.childPath("seam"), src);
     gr.boolean("guard", s.allocator.seam_guard);
-    gr.ranged("margin", s.allocator.seam_margin, key("allocator.seam.margin"));
+    gr.ranged("margin", s.allocator.seam_margin, scenarioKey("allocator.seam.margin"));
     gr.finish();
   }
   r.finish();
@@ -465,7 +463,7 @@ void readController(MapReader& top, Scenario& s) {
   YAML::Node n = top.require("controller");
   MapReader r(n, "controller", src);
   const std::string type = readChoice(r.require("type"), r.childPath("type"), src, {"open_loop", "geometric"});
-  r.ranged("rate", s.control_rate, key("controller.rate"));
+  r.ranged("rate", s.control_rate, scenarioKey("controller.rate"));
   if (type == "geometric") {
     readGeometric(r, s);
     for (const char* k : {"interpolation", "schedule"}) {
@@ -517,14 +515,14 @@ void readIntegrator(MapReader& top, Scenario& s) {
                           : name == "arkode_erk" ? IntegratorMethod::kArkodeErk
                                                  : IntegratorMethod::kRk4;
   }
-  r.ranged("rtol", s.integrator.rtol, key("integrator.rtol"));
-  r.ranged("atol", s.integrator.atol, key("integrator.atol"));
-  r.ranged("max_step", s.integrator.max_step, key("integrator.max_step"));  // CVODE divides by it
+  r.ranged("rtol", s.integrator.rtol, scenarioKey("integrator.rtol"));
+  r.ranged("atol", s.integrator.atol, scenarioKey("integrator.atol"));
+  r.ranged("max_step", s.integrator.max_step, scenarioKey("integrator.max_step"));  // CVODE divides by it
   r.boolean("continue_history", s.integrator.continue_history);
   r.boolean("reuse_initial_step", s.integrator.reuse_initial_step);
   r.boolean("exact_actuators", s.integrator.exact_actuators);
   if (YAML::Node m = r.get("max_steps")) {
-    s.integrator.max_steps = static_cast<long>(readIntegerInRange(m, r.childPath("max_steps"), src, key("integrator.max_steps")));
+    s.integrator.max_steps = static_cast<long>(readIntegerInRange(m, r.childPath("max_steps"), src, scenarioKey("integrator.max_steps")));
   }
   if (YAML::Node m = r.get("max_order")) {
     const long long v = readInteger(m, r.childPath("max_order"), src);
@@ -536,7 +534,7 @@ void readIntegrator(MapReader& top, Scenario& s) {
     s.integrator.max_order = static_cast<int>(v);
   }
   if (YAML::Node m = r.get("substeps")) {
-    s.integrator.substeps = static_cast<int>(readIntegerInRange(m, r.childPath("substeps"), src, key("integrator.substeps")));
+    s.integrator.substeps = static_cast<int>(readIntegerInRange(m, r.childPath("substeps"), src, scenarioKey("integrator.substeps")));
   }
   r.finish();
 }
@@ -547,7 +545,7 @@ void readOutput(MapReader& top, Scenario& s) {
   const YamlSource& src = top.source();
   MapReader r(n, "output", src);
   if (YAML::Node d = r.get("dir")) s.output.dir = readString(d, r.childPath("dir"), src);
-  r.ranged("log_rate", s.output.log_rate, key("output.log_rate"));
+  r.ranged("log_rate", s.output.log_rate, scenarioKey("output.log_rate"));
   r.boolean("csv", s.output.csv);
   if (YAML::Node w = r.get("writer_thread")) {
     const std::string path = r.childPath("writer_thread");
@@ -573,7 +571,7 @@ void readLimits(MapReader& top, Scenario& s) {
                                                     {"max_speed", &s.limits.max_speed},
                                                     {"max_rate", &s.limits.max_rate},
                                                     {"max_residual", &s.limits.max_residual}};
-  for (const auto& [name, value] : bounds) r.ranged(name, *value, key(r.childPath(name)));
+  for (const auto& [name, value] : bounds) r.ranged(name, *value, scenarioKey(r.childPath(name)));
   r.finish();
 }
 
@@ -740,11 +738,6 @@ namespace {
 
 std::string gainText(const Eigen::Vector3d& g) {
   return g.minCoeff() == g.maxCoeff() ? formatNumber(g[0]) : schema::vectorText(g.data(), 3);
-}
-
-KeySpec required(KeySpec k, const char* when = "required") {
-  k.default_text = when;
-  return k;
 }
 
 // The table in README order, in sections (each a function of its own).
@@ -953,6 +946,8 @@ const std::vector<KeySpec>& scenarioKeys() {
   return keys;
 }
 
+const KeySpec& scenarioKey(const std::string& path) { return keySpec(scenarioKeys(), path); }
+
 std::string schemaMarkdown() {
   return "Scenario keys:\n\n" + renderKeyTable(scenarioKeys()) +
          "\nVehicle file keys (also under `vehicle:` in a scenario):\n\n" + renderKeyTable(vehicleKeys());
@@ -1006,7 +1001,7 @@ Scenario loadScenarioTree(YAML::Node root, const std::string& path, const fs::pa
   }
   if (YAML::Node n = top.get("description")) s.description = readString(n, "description", src);
   if (!root["duration"]) rejectVehicleFile(root, src);
-  s.duration = readInRange(top.require("duration"), "duration", src, key("duration"));
+  s.duration = readInRange(top.require("duration"), "duration", src, scenarioKey("duration"));
   if (YAML::Node n = top.get("seed")) s.seed = readUnsigned(n, "seed", src);
   readVehicle(top, dir, s);
   readActuators(top, s);

@@ -141,6 +141,8 @@ struct KeySpec;
 // The scenario's keys (README "Scenario schema"): types, the ranges the reader checks, defaults
 // (from Scenario{}), units and meaning. The vehicle's keys are vehicleKeys() (vehicle.hpp).
 const std::vector<KeySpec>& scenarioKeys();
+// The entry `path` of scenarioKeys(); std::logic_error when absent (a programming error).
+const KeySpec& scenarioKey(const std::string& path);
 // Both key tables as markdown, as `morpheus-sim schema` prints them and the README holds them
 // between its schema markers.
 std::string schemaMarkdown();

@@ -11,10 +11,10 @@ namespace {
 
 constexpr double kIntegerTol = 1e-9;
 
-const KeySpec& key(const std::string& path) { return keySpec(scenarioKeys(), "sensors." + path); }
+const KeySpec& sensorKey(const std::string& path) { return scenarioKey("sensors." + path); }
 
 void readVector6(MapReader& r, const char* k, const std::string& spec, Eigen::Matrix<double, 6, 1>& out) {
-  if (YAML::Node n = r.get(k)) out = readVectorInRange(n, r.childPath(k), r.source(), 6, key(spec));
+  if (YAML::Node n = r.get(k)) out = readVectorInRange(n, r.childPath(k), r.source(), 6, sensorKey(spec));
 }
 
 // rate, position, rpy: every sensor's keys.
@@ -22,11 +22,11 @@ void readCommon(MapReader& r, const std::string& name, SensorCommon& c) {
   if (!c.present) c.where = locate(r.node(), r.path(), r.source());
   c.present = true;
   if (YAML::Node n = r.get("rate")) {
-    c.rate = readInRange(n, r.childPath("rate"), r.source(), key(name + ".rate"));
+    c.rate = readInRange(n, r.childPath("rate"), r.source(), sensorKey(name + ".rate"));
     c.rate_where = locate(n, r.childPath("rate"), r.source());
   }
-  r.ranged("position", c.p_BS, key(name + ".position"));
-  r.ranged("rpy", c.rpy, key(name + ".rpy"));
+  r.ranged("position", c.p_BS, sensorKey(name + ".position"));
+  r.ranged("rpy", c.rpy, sensorKey(name + ".rpy"));
 }
 
 void readInertial(MapReader& parent, const char* which, InertialErrors& e) {
@@ -34,13 +34,13 @@ void readInertial(MapReader& parent, const char* which, InertialErrors& e) {
   if (!n) return;
   MapReader r(n, parent.childPath(which), parent.source());
   const std::string p = std::string("imu.") + which + ".";
-  r.ranged("noise_density", e.noise_density, key(p + "noise_density"));
-  r.ranged("bias_random_walk", e.bias_random_walk, key(p + "bias_random_walk"));
-  r.ranged("turn_on_bias", e.turn_on_bias, key(p + "turn_on_bias"));
-  r.ranged("scale", e.scale, key(p + "scale"));
+  r.ranged("noise_density", e.noise_density, sensorKey(p + "noise_density"));
+  r.ranged("bias_random_walk", e.bias_random_walk, sensorKey(p + "bias_random_walk"));
+  r.ranged("turn_on_bias", e.turn_on_bias, sensorKey(p + "turn_on_bias"));
+  r.ranged("scale", e.scale, sensorKey(p + "scale"));
   readVector6(r, "misalignment", p + "misalignment", e.misalignment);
-  r.ranged("range", e.range, key(p + "range"));
-  r.ranged("resolution", e.resolution, key(p + "resolution"));
+  r.ranged("range", e.range, sensorKey(p + "range"));
+  r.ranged("resolution", e.resolution, sensorKey(p + "resolution"));
   r.finish();
 }
 
@@ -48,14 +48,14 @@ void readImu(MapReader& r, ImuConfig& c) {
   readCommon(r, "imu", c);
   readInertial(r, "accelerometer", c.accel);
   readInertial(r, "gyroscope", c.gyro);
-  r.ranged("filter_cutoff", c.filter_cutoff, key("imu.filter_cutoff"));
+  r.ranged("filter_cutoff", c.filter_cutoff, sensorKey("imu.filter_cutoff"));
 }
 
 void readMagnetometer(MapReader& r, MagnetometerConfig& c) {
   readCommon(r, "magnetometer", c);
-  r.ranged("field", c.field_W, key("magnetometer.field"));
-  r.ranged("noise", c.noise, key("magnetometer.noise"));
-  r.ranged("hard_iron", c.hard_iron, key("magnetometer.hard_iron"));
+  r.ranged("field", c.field_W, sensorKey("magnetometer.field"));
+  r.ranged("noise", c.noise, sensorKey("magnetometer.noise"));
+  r.ranged("hard_iron", c.hard_iron, sensorKey("magnetometer.hard_iron"));
   if (YAML::Node n = r.get("soft_iron")) {
     c.soft_iron = readMatrix3(n, r.childPath("soft_iron"), r.source());
     if (!(std::abs(c.soft_iron.determinant()) > 1e-3) || (c.soft_iron - Eigen::Matrix3d::Identity()).norm() > 1.0) {
@@ -67,14 +67,14 @@ void readMagnetometer(MapReader& r, MagnetometerConfig& c) {
 
 void readBarometer(MapReader& r, BarometerConfig& c) {
   readCommon(r, "barometer", c);
-  r.ranged("reference_altitude", c.reference_altitude, key("barometer.reference_altitude"));
-  r.ranged("noise", c.noise, key("barometer.noise"));
-  r.ranged("drift", c.drift, key("barometer.drift"));
+  r.ranged("reference_altitude", c.reference_altitude, sensorKey("barometer.reference_altitude"));
+  r.ranged("noise", c.noise, sensorKey("barometer.noise"));
+  r.ranged("drift", c.drift, sensorKey("barometer.drift"));
 }
 
 void readLatency(MapReader& r, const std::string& name, double& latency, std::string& where) {
   if (YAML::Node n = r.get("latency")) {
-    latency = readInRange(n, r.childPath("latency"), r.source(), key(name + ".latency"));
+    latency = readInRange(n, r.childPath("latency"), r.source(), sensorKey(name + ".latency"));
     where = locate(n, r.childPath("latency"), r.source());
   }
 }
@@ -82,36 +82,36 @@ void readLatency(MapReader& r, const std::string& name, double& latency, std::st
 void readGnss(MapReader& r, GnssConfig& c) {
   readCommon(r, "gnss", c);
   readLatency(r, "gnss", c.latency, c.latency_where);
-  r.ranged("position_sigma", c.position_sigma, key("gnss.position_sigma"));
-  r.ranged("time_constant", c.time_constant, key("gnss.time_constant"));
-  r.ranged("velocity_sigma", c.velocity_sigma, key("gnss.velocity_sigma"));
-  r.ranged("outage_probability", c.outage_probability, key("gnss.outage_probability"));
+  r.ranged("position_sigma", c.position_sigma, sensorKey("gnss.position_sigma"));
+  r.ranged("time_constant", c.time_constant, sensorKey("gnss.time_constant"));
+  r.ranged("velocity_sigma", c.velocity_sigma, sensorKey("gnss.velocity_sigma"));
+  r.ranged("outage_probability", c.outage_probability, sensorKey("gnss.outage_probability"));
 }
 
 void readMocap(MapReader& r, MocapConfig& c) {
   readCommon(r, "mocap", c);
   readLatency(r, "mocap", c.latency, c.latency_where);
-  r.ranged("position_noise", c.position_noise, key("mocap.position_noise"));
-  r.ranged("attitude_noise", c.attitude_noise, key("mocap.attitude_noise"));
-  r.ranged("dropout_probability", c.dropout_probability, key("mocap.dropout_probability"));
+  r.ranged("position_noise", c.position_noise, sensorKey("mocap.position_noise"));
+  r.ranged("attitude_noise", c.attitude_noise, sensorKey("mocap.attitude_noise"));
+  r.ranged("dropout_probability", c.dropout_probability, sensorKey("mocap.dropout_probability"));
 }
 
 void readForceTorque(MapReader& r, ForceTorqueConfig& c) {
   readCommon(r, "force_torque", c);
-  r.ranged("force_noise", c.force_noise, key("force_torque.force_noise"));
-  r.ranged("torque_noise", c.torque_noise, key("force_torque.torque_noise"));
+  r.ranged("force_noise", c.force_noise, sensorKey("force_torque.force_noise"));
+  r.ranged("torque_noise", c.torque_noise, sensorKey("force_torque.torque_noise"));
   readVector6(r, "bias", "force_torque.bias", c.bias);
 }
 
 void readEncoders(MapReader& r, EncoderConfig& c) {
   readCommon(r, "encoders", c);
-  r.ranged("resolution", c.resolution, key("encoders.resolution"));
+  r.ranged("resolution", c.resolution, sensorKey("encoders.resolution"));
 }
 
 void readRotorSpeed(MapReader& r, RotorSpeedConfig& c) {
   readCommon(r, "rotor_speed", c);
-  r.ranged("noise", c.noise, key("rotor_speed.noise"));
-  r.ranged("resolution", c.resolution, key("rotor_speed.resolution"));
+  r.ranged("noise", c.noise, sensorKey("rotor_speed.noise"));
+  r.ranged("resolution", c.resolution, sensorKey("rotor_speed.resolution"));
 }
 
 template <typename Config, typename Reader>
@@ -203,14 +203,9 @@ void resolveSensors(Scenario& s) {
 namespace {
 
 using K = KeySpec::Kind;
-using namespace schema;
-
-KeySpec required(KeySpec k) {
-  k.default_text = "required";
-  return k;
-}
 
 void addCommon(std::vector<KeySpec>& keys, const std::string& name, const std::string& what) {
+  using namespace schema;
   keys.push_back(plain(K::kMap, "sensors." + name, "map", "none", what));
   keys.push_back(required(openBelow(number("sensors." + name + ".rate", 0.0, 1e6, "Hz", 0.0,
                                            "samples per second; must divide controller.rate"))));
@@ -221,6 +216,7 @@ void addCommon(std::vector<KeySpec>& keys, const std::string& name, const std::s
 }
 
 void addInertial(std::vector<KeySpec>& keys, const std::string& which, const std::string& u, double range_hi) {
+  using namespace schema;
   const std::string p = "sensors.imu." + which;
   keys.push_back(plain(K::kMap, p, "map", "error free", "the " + which + "'s errors"));
   keys.push_back(number(p + ".noise_density", 0.0, 10.0, u + "/sqrt(Hz)", 0.0,
@@ -238,6 +234,7 @@ void addInertial(std::vector<KeySpec>& keys, const std::string& which, const std
 }  // namespace
 
 std::vector<KeySpec> sensorKeys() {
+  using namespace schema;
   std::vector<KeySpec> k;
   k.push_back(plain(K::kMap, "sensors", "map", "the vehicle's sensors",
                     "enable the vehicle file's `sensors` and override their keys (the same maps as below); README "

@@ -9,8 +9,6 @@ namespace morpheus {
 
 namespace {
 
-const KeySpec& key(const std::string& path) { return keySpec(scenarioKeys(), path); }
-
 KeySpec defaultText(KeySpec k, const char* text) {
   k.default_text = text;
   return k;
@@ -25,10 +23,10 @@ void readTurbulence(MapReader& r, Scenario& s) {
   t.enabled = true;
   if (YAML::Node n = r.get("model")) readChoice(n, r.childPath("model"), src, {"dryden"});
   t.altitude = NAN;  // resolveWind: the default
-  r.ranged("altitude", t.altitude, key("environment.wind.turbulence.altitude"));
+  r.ranged("altitude", t.altitude, scenarioKey("environment.wind.turbulence.altitude"));
   t.scale_length.setConstant(NAN);
-  r.ranged("scale_lengths", t.scale_length, key("environment.wind.turbulence.scale_lengths"));
-  r.ranged("min_airspeed", t.min_airspeed, key("environment.wind.turbulence.min_airspeed"));
+  r.ranged("scale_lengths", t.scale_length, scenarioKey("environment.wind.turbulence.scale_lengths"));
+  r.ranged("min_airspeed", t.min_airspeed, scenarioKey("environment.wind.turbulence.min_airspeed"));
   const YAML::Node level = r.get("intensity"), w20 = r.get("w20"), sigma = r.get("sigma");
   if (int(bool(level)) + int(bool(w20)) + int(bool(sigma)) != 1) {
     failAt(r.node(), r.path(), src,
@@ -40,10 +38,10 @@ void readTurbulence(MapReader& r, Scenario& s) {
     t.w20 = intensityW20(t.intensity);
   } else if (w20) {
     t.intensity = "w20";
-    t.w20 = readInRange(w20, r.childPath("w20"), src, key("environment.wind.turbulence.w20"));
+    t.w20 = readInRange(w20, r.childPath("w20"), src, scenarioKey("environment.wind.turbulence.w20"));
   } else {
     t.intensity = "sigma";
-    t.sigma = readVectorInRange(sigma, r.childPath("sigma"), src, 3, key("environment.wind.turbulence.sigma"));
+    t.sigma = readVectorInRange(sigma, r.childPath("sigma"), src, 3, scenarioKey("environment.wind.turbulence.sigma"));
   }
   r.finish();
 }
@@ -51,15 +49,15 @@ void readTurbulence(MapReader& r, Scenario& s) {
 void readGust(MapReader& r, std::vector<Gust>& gusts) {
   const YamlSource& src = r.source();
   Gust g;
-  g.t0 = readInRange(r.require("t"), r.childPath("t"), src, key("environment.wind.gusts.t"));
+  g.t0 = readInRange(r.require("t"), r.childPath("t"), src, scenarioKey("environment.wind.gusts.t"));
   g.amplitude_W = readVectorInRange(r.require("amplitude"), r.childPath("amplitude"), src, 3,
-                                    key("environment.wind.gusts.amplitude"));
+                                    scenarioKey("environment.wind.gusts.amplitude"));
   const YAML::Node d = r.get("duration"), l = r.get("length");
   if (bool(d) == bool(l)) {
     failAt(r.node(), r.path(), src, "expected one of `duration` (s, start to end) or `length` (m, start to peak)");
   }
-  if (d) g.duration = readInRange(d, r.childPath("duration"), src, key("environment.wind.gusts.duration"));
-  if (l) g.length = readInRange(l, r.childPath("length"), src, key("environment.wind.gusts.length"));
+  if (d) g.duration = readInRange(d, r.childPath("duration"), src, scenarioKey("environment.wind.gusts.duration"));
+  if (l) g.length = readInRange(l, r.childPath("length"), src, scenarioKey("environment.wind.gusts.length"));
   r.finish();
   gusts.push_back(g);
 }
@@ -73,7 +71,7 @@ void readWind(MapReader& env, Scenario& s) {
   MapReader r(n, env.childPath("wind"), src);
   s.wind.enabled = true;
   s.wind.where = locate(n, r.path(), src);
-  r.ranged("mean", s.wind.mean_W, key("environment.wind.mean"));
+  r.ranged("mean", s.wind.mean_W, scenarioKey("environment.wind.mean"));
   if (YAML::Node t = r.get("turbulence")) {
     MapReader tr(t, r.childPath("turbulence"), src);
     readTurbulence(tr, s);

@@ -16,12 +16,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// scenarioKeys() is the static table (worldKeys() builds a temporary: a reference into it dangles).
-const KeySpec& key(const std::string& path) { return keySpec(scenarioKeys(), path); }
-
 Placement readPlacement(MapReader& r) {
   Placement p;
-  r.ranged("position", p.position_W, key("world.meshes.position"));
+  r.ranged("position", p.position_W, scenarioKey("world.meshes.position"));
   p.q_WO = Eigen::Quaterniond(readAttitude(r));  // quaternion or rpy, as the trajectory's poses
   return p;
 }
@@ -56,7 +53,7 @@ void readMesh(MapReader& r, const fs::path& dir, WorldConfig& w) {
   m.name = readObjectName(r, fs::path(rel).stem().string(), objectNames(w));
   m.pose = readPlacement(r);
   if (YAML::Node sn = r.get("scale")) {
-    const KeySpec& spec = key("world.meshes.scale");
+    const KeySpec& spec = scenarioKey("world.meshes.scale");
     m.scale = sn.IsScalar() ? Eigen::Vector3d::Constant(readInRange(sn, r.childPath("scale"), src, spec))
                             : Eigen::Vector3d(readVectorInRange(sn, r.childPath("scale"), src, 3, spec));
   }
@@ -87,7 +84,7 @@ void readPrimitive(MapReader& r, WorldConfig& w, std::size_t index) {
       continue;
     }
     const YAML::Node x = r.require(dim);
-    const KeySpec& spec = key(std::string("world.primitives.") + dim);
+    const KeySpec& spec = scenarioKey(std::string("world.primitives.") + dim);
     if (box) {
       p.size = readVectorInRange(x, r.childPath(dim), src, 3, spec);
     } else if (std::string(dim) == "radius") {
@@ -194,12 +191,6 @@ void readCamera(MapReader& top, Scenario& s) {
   r.finish();
 }
 
-namespace {
-KeySpec required(KeySpec k) {
-  k.default_text = "required";
-  return k;
-}
-}  // namespace
 
 std::vector<KeySpec> worldKeys() {
   using K = KeySpec::Kind;
