@@ -45,6 +45,7 @@ add_library(morpheus
   morpheus/scenario/faults_yaml.cpp
   morpheus/sim/faults_sim.cpp
   morpheus/control/trajectory.cpp
+  morpheus/control/surface_field.cpp
   morpheus/world/mesh.cpp
   morpheus/world/mesh_guard.cpp
   morpheus/world/world.cpp

@@ -114,6 +114,9 @@ VJet pointingJet(const AttitudeSegment& att, const PositionSample& ps) {
     u.v = -att.surface.dir_W;
   } else if (att.surface.kind == Surface::Kind::kSphere) {
     u = {att.surface.point_W - ps.p, -ps.v, -ps.a};
+  } else if (att.surface.kind == Surface::Kind::kMesh) {
+    const SurfaceField::Sample s = att.surface.field->sample(ps.p, ps.v, ps.a);
+    u = {-s.N, -s.dN, -s.ddN};
   } else {
     const Eigen::Vector3d& k = att.surface.dir_W;
     const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - k * k.transpose();  // normal to the axis

@@ -12,7 +12,8 @@
 //                  pause, waypoints (minimum snap: degree-7 pieces, C6 at interior waypoints), helix
 //                  (septic time scaling). Attitude: hold, fixed, interpolate (septic about a fixed
 //                  axis), look_at (a body axis at a world point), surface_normal (a body axis along
-//                  the inward normal of a plane, sphere or cylinder), each with an optional yaw about
+//                  the inward normal of a plane, sphere, cylinder or a world mesh's smoothed normal
+//                  field, surface_field.hpp), each with an optional yaw about
 //                  the locked axis. R_WD and its first two derivatives are built by the chain rule
 //                  from (p, v, a) (second-order jets, below); w_D = vee(R^T R'),
 //                  w_D' = vee(R'^T R' + R^T R''). Pressing: f_ff_W = F(t) R_WD tool_axis_B during
@@ -22,9 +23,11 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <memory>
 #include <vector>
 
 #include "morpheus/control/controller.hpp"
+#include "morpheus/control/surface_field.hpp"
 
 namespace morpheus {
 
@@ -66,13 +69,15 @@ struct PositionSegment {
   Helix helix;                                     // helix
 };
 
-// Analytic surfaces for surface_normal: the inward normal at the projection of p onto them.
+// Surfaces for surface_normal: the inward normal at the projection of p onto the analytic ones;
+// on a mesh, minus its smoothed normal field at p (surface_field.hpp).
 struct Surface {
-  enum class Kind { kPlane, kSphere, kCylinder };
+  enum class Kind { kPlane, kSphere, kCylinder, kMesh };
   Kind kind = Kind::kPlane;
   Eigen::Vector3d point_W = Eigen::Vector3d::Zero();  // m: plane point, sphere or cylinder centre
   Eigen::Vector3d dir_W = Eigen::Vector3d::UnitZ();   // unit: plane's outward normal, cylinder axis
   double radius = 1.0;                                // m: sphere, cylinder
+  std::shared_ptr<const SurfaceField> field;          // mesh: built at load, shared by copies
 };
 
 // A yaw psi(tau) about the locked body axis: psi0 before t0, psi1 after t1, the septic between.
@@ -152,7 +157,8 @@ RotationJet sampleAttitude(const Segment& seg, double tau, const PositionSample&
 void angularRates(const RotationJet& rj, Eigen::Vector3d& w_D, Eigen::Vector3d& dw_D);
 // The direction that a pointing attitude locks its axis on, for load-time checks: look_at: the
 // vector from p to the target (not normalised); surface_normal: the inward normal direction
-// (plane: -normal; sphere: centre - p; cylinder: the component of centre - p normal to the axis).
+// (plane: -normal; sphere: centre - p; cylinder: the component of centre - p normal to the axis;
+// mesh: -N(p), the smoothed normal field).
 Eigen::Vector3d pointingVector(const AttitudeSegment& att, const Eigen::Vector3d& p_W);
 // The pressing force magnitude at absolute t (N).
 double pressForce(const std::vector<PressRun>& runs, double t);

@@ -1017,11 +1017,11 @@ Scenario loadScenarioTree(YAML::Node root, const std::string& path, const fs::pa
   readController(top, s);
   readAllocator(top, s);
   s.allocator.control_period = 1.0 / s.control_rate;
+  readWorld(top, dir, s);  // before the trajectory: a surface_normal may name a world mesh
   readTrajectory(top, s);
   readIntegrator(top, s);
   readOutput(top, s);
   readLimits(top, s);
-  readWorld(top, dir, s);
   readCamera(top, s);
   readFaults(top, s);
   readScenarioSensors(top, s);

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <memory>
+#include <stdexcept>
 #include <string>
 
 namespace morpheus {
@@ -178,11 +180,59 @@ void readYaw(const YAML::Node& n, const std::string& path, const YamlSource& src
   r.finish();
 }
 
-void readSurface(const YAML::Node& n, const std::string& path, const YamlSource& src, Surface& sf) {
+// The box of W a segment's path visits (a dense scan, as checkPointing's).
+Eigen::AlignedBox3d pathBox(const Segment& seg) {
+  const int n = static_cast<int>(std::clamp(seg.duration * 1000.0, 200.0, 20000.0));
+  Eigen::AlignedBox3d box;
+  for (int k = 0; k <= n; ++k) box.extend(samplePosition(seg, seg.duration * k / n).p);
+  return box;
+}
+
+// `{type: mesh, object: NAME, reach: R}`: the smoothed normal field of world mesh NAME as placed
+// (scaled per axis, then posed; a mirroring scale reverses the triangles' winding).
+void readMeshSurface(MapReader& r, const WorldConfig& world, const Segment& seg, Surface& sf) {
+  const YamlSource& src = r.source();
+  const YAML::Node on = r.require("object");
+  const std::string name = readString(on, r.childPath("object"), src);
+  const MeshPlacement* m = nullptr;
+  for (const MeshPlacement& c : world.meshes) {
+    if (c.name == name) m = &c;
+  }
+  if (!m) {
+    std::string names;
+    for (const MeshPlacement& c : world.meshes) names += (names.empty() ? "" : ", ") + c.name;
+    failAt(on, r.childPath("object"), src,
+           "no world mesh named '" + name + "' (world.meshes: " + (names.empty() ? "none" : names) + ")");
+  }
+  const double reach = readInRange(r.require("reach"), r.childPath("reach"), src, segKey("radius"));
+  std::vector<Eigen::Vector3d> v_W;
+  v_W.reserve(m->mesh->vertices.size());
+  for (const Eigen::Vector3d& v : m->mesh->vertices) {
+    v_W.push_back(m->pose.position_W + m->pose.q_WO * m->scale.cwiseProduct(v));
+  }
+  std::vector<Eigen::Vector3i> tris = m->mesh->triangles;
+  if (m->scale.prod() < 0.0) {
+    for (Eigen::Vector3i& t : tris) std::swap(t[1], t[2]);
+  }
+  try {
+    sf.field = std::make_shared<const SurfaceField>(v_W, tris, reach, pathBox(seg));
+  } catch (const std::invalid_argument& e) {
+    failAt(r.node(), r.path(), src, std::string("surface of mesh '") + name + "': " + e.what());
+  }
+}
+
+void readSurface(const YAML::Node& n, const std::string& path, const YamlSource& src, const WorldConfig& world,
+                 const Segment& seg, Surface& sf) {
   MapReader r(n, path, src);
-  const std::string type = readChoice(r.require("type"), r.childPath("type"), src, {"plane", "sphere", "cylinder"});
-  sf.kind = type == "plane" ? Surface::Kind::kPlane : type == "sphere" ? Surface::Kind::kSphere : Surface::Kind::kCylinder;
-  if (sf.kind == Surface::Kind::kPlane) {
+  const std::string type =
+      readChoice(r.require("type"), r.childPath("type"), src, {"plane", "sphere", "cylinder", "mesh"});
+  sf.kind = type == "plane"    ? Surface::Kind::kPlane
+            : type == "sphere" ? Surface::Kind::kSphere
+            : type == "mesh"   ? Surface::Kind::kMesh
+                               : Surface::Kind::kCylinder;
+  if (sf.kind == Surface::Kind::kMesh) {
+    readMeshSurface(r, world, seg, sf);
+  } else if (sf.kind == Surface::Kind::kPlane) {
     sf.point_W = readVec3(r.require("point"), r.childPath("point"), src);
     sf.dir_W = readDirection(r.require("normal"), r.childPath("normal"), src);
   } else {
@@ -220,6 +270,31 @@ const double kMinUpAngle = 5.0 * M_PI / 180.0;  // rad: the locked direction thi
 
 std::string at(double t) { return " at t = " + formatNumber(t) + " s of the segment"; }
 
+// A mesh's smoothed normal at a path point must be well defined: surface within reach carrying
+// at least 1 % of the weight a plane through p would (pi R^2 / 4; a plane at distance d carries
+// pi R^2 (1 - d^2/R^2)^4 / 4, so this admits a plane up to 0.83 R away), seen from its outward
+// side, and with normals that agree (|N| >= weight / 2: a mean within 60 degrees).
+void checkMeshNormal(const SurfaceField& f, const Eigen::Vector3d& p, const YAML::Node& geometry,
+                     const std::string& gpath, const YamlSource& src, double tau) {
+  const SurfaceField::Sample s = f.sample(p, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  const double R = f.reach();
+  if (!(s.weight >= 0.01 * M_PI * R * R / 4.0)) {
+    failAt(geometry, gpath, src,
+           "too little of the mesh is within reach (" + formatNumber(R) + " m) of the desired position" + at(tau) +
+               ": raise `reach` (it must exceed the path's distance from the surface by about a fifth)");
+  }
+  if (!(s.facing > 0.0)) {
+    failAt(geometry, gpath, src,
+           "the path is behind the mesh's surface within reach" + at(tau) +
+               " (its triangles, counter-clockwise seen from outside, face away from the path)");
+  }
+  if (!(s.N.norm() >= 0.5 * s.weight)) {
+    failAt(geometry, gpath, src,
+           "the mesh's normals within reach disagree" + at(tau) + " (their weighted mean has length " +
+               formatNumber(s.N.norm() / s.weight) + " of 1, less than 0.5): lower `reach`");
+  }
+}
+
 // The pointing attitude must be defined along the whole segment (a dense scan of the path at load):
 // the direction exists (target off the path, position outside the surface) and stays away from the
 // reference line +-up, where the roll rule has its only singularity.
@@ -240,7 +315,9 @@ void checkPointing(const Segment& seg, MapReader& r, const YAML::Node& geometry,
     if (!look && sf.kind == Surface::Kind::kPlane && !(sf.dir_W.dot(p - sf.point_W) > 0.0)) {
       failAt(geometry, gpath, src, "the path is not on the outward side of the plane" + at(tau) + " (the tool must point into it)");
     }
-    if (!look && sf.kind != Surface::Kind::kPlane && !(u.norm() > sf.radius)) {
+    if (!look && sf.kind == Surface::Kind::kMesh) {
+      checkMeshNormal(*sf.field, p, geometry, gpath, src, tau);
+    } else if (!look && sf.kind != Surface::Kind::kPlane && !(u.norm() > sf.radius)) {
       failAt(geometry, gpath, src, std::string("the path is inside the ") + (sf.kind == Surface::Kind::kSphere ? "sphere" : "cylinder") +
                                        at(tau) + ": the inward normal is taken from outside the surface only");
     }
@@ -273,7 +350,7 @@ void readPointingAttitude(MapReader& r, const Scenario& s, const std::string& ty
     att.kind = AttitudeSegment::Kind::kSurfaceNormal;
     geometry = r.require("surface");
     gpath = r.childPath("surface");
-    readSurface(geometry, gpath, src, att.surface);
+    readSurface(geometry, gpath, src, s.world, seg, att.surface);
     readPointingAxes(r, toolAxis(s.vehicle), Eigen::Vector3d::UnitZ(), att);
   }
   if (YAML::Node y = r.get("yaw")) readYaw(y, r.childPath("yaw"), src, seg.duration, att.yaw);
@@ -566,7 +643,7 @@ std::vector<KeySpec> trajectoryKeys() {
       vector(seg + "axis", "[3] numbers", -inf, inf, "", "[0, 0, 1]",
              "helix: the axis (W, normalised, not zero); the angle is measured from e1 (x_W projected normal to the "
              "axis, y_W if the axis is within 45 degrees of x_W) towards e2 = axis x e1"),
-      openBelow(number(seg + "radius", 0.0, 1e6, "m", 1.0, "helix radius (required); also a surface's radius")),
+      openBelow(number(seg + "radius", 0.0, 1e6, "m", 1.0, "helix radius (required); also a surface's radius and a mesh surface's reach")),
       number(seg + "pitch", -1e6, 1e6, "m", 0.0, "helix: rise along the axis per turn"),
       number(seg + "turns", -1e6, 1e6, "", 1.0, "helix: turns (required, not 0; > 0 counter-clockwise about the axis)"),
       number(seg + "start_angle", -inf, inf, "rad", 0.0,
@@ -588,7 +665,9 @@ std::vector<KeySpec> trajectoryKeys() {
              "look_at: the world point; at least 0.05 m from the path everywhere"),
       plain(K::kMap, att + "surface", "map", "required (surface_normal)",
             "`{type: plane, point, normal}` (outward normal, path on its side), `{type: sphere, centre, radius}` "
-            "or `{type: cylinder, centre, axis, radius}` (path outside); m, W"),
+            "or `{type: cylinder, centre, axis, radius}` (path outside); m, W; or `{type: mesh, object, reach}`: the "
+            "smoothed normal of world mesh `object` (world.meshes name), the mean of its normals within `reach` m "
+            "of the path, kernel-weighted (docs/world.md \"Mesh surfaces\")"),
       vector(att + "axis", "[3] numbers", -inf, inf, "", "camera axis / tool direction",
              "look_at, surface_normal: the locked body axis (B); default the vehicle's camera `axis` (look_at) or "
              "tool direction (surface_normal)"),

@@ -442,7 +442,9 @@ nlohmann::json integratorJson(const Scenario& s, const IntegratorStats& st) {
           {"rhs_evals_per_tick", st.ticks ? double(st.rhs_evals) / double(st.ticks) : 0.0},
           {"error_test_failures", st.error_test_failures},
           {"nonlinear_failures", st.nonlinear_failures},
-          {"jacobian_evals", st.jacobian_evals}};
+          {"jacobian_evals", st.jacobian_evals},
+          {"contact_events", st.contact_events},
+          {"patch_refreshes", st.patch_refreshes}};
 }
 
 void addControllerJson(const Scenario& s, const Simulation& sim, nlohmann::json& j) {
