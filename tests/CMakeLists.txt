@@ -19,6 +19,7 @@ add_executable(morpheus_tests
   test_world_property.cpp
   test_contact.cpp
   test_trajectory.cpp
+  test_surface_field.cpp
   test_trajectory_cli.cpp
   test_flights.cpp
   test_batch.cpp

@@ -50,3 +50,46 @@ TEST(TrajectoryNoAllocation, ClosedLoopTicksOnASegmentTrajectory) {
   ASSERT_TRUE(ok);
   EXPECT_EQ(g_allocations.load(), 0);
 }
+
+// surface_normal on a mesh (SurfaceField::sample through Trajectory::at): a helix round a
+// 64-segment cylinder mesh at 0.4 m from its wall, sampled at every tick without the heap.
+TEST(TrajectoryNoAllocation, SurfaceNormalOnAMesh) {
+  std::vector<Eigen::Vector3d> v;
+  std::vector<Eigen::Vector3i> t;
+  const int n = 64, rings = 40;
+  for (int k = 0; k <= rings; ++k)
+    for (int i = 0; i < n; ++i) v.emplace_back(1.5 * std::cos(2 * M_PI * i / n), 1.5 * std::sin(2 * M_PI * i / n), 0.25 * k);
+  for (int k = 0; k < rings; ++k)
+    for (int i = 0; i < n; ++i) {
+      const int a = k * n + i, b = k * n + (i + 1) % n, c = (k + 1) * n + (i + 1) % n, d = (k + 1) * n + i;
+      t.emplace_back(a, b, c);
+      t.emplace_back(a, c, d);
+    }
+  Trajectory tr;
+  tr.type = Trajectory::Type::kSegments;
+  Segment seg;
+  seg.duration = 10.0;
+  seg.position.kind = PositionSegment::Kind::kHelix;
+  seg.position.helix.centre_W = Eigen::Vector3d(0, 0, 5);
+  seg.position.helix.radius = 1.9;
+  seg.position.helix.turns = 0.25;
+  helixBasis(seg.position.helix.axis_W, seg.position.helix.e1_W, seg.position.helix.e2_W);
+  seg.position.p0_W = seg.position.helix.pointAt(0.0);
+  seg.attitude.kind = AttitudeSegment::Kind::kSurfaceNormal;
+  seg.attitude.surface.kind = Surface::Kind::kMesh;
+  seg.attitude.surface.field = std::make_shared<const SurfaceField>(
+      v, t, 0.8, Eigen::AlignedBox3d(Eigen::Vector3d(-2, -2, 4), Eigen::Vector3d(2, 2, 6)));
+  seg.attitude.axis_B = Eigen::Vector3d::UnitX();
+  seg.attitude.ref_B = Eigen::Vector3d::UnitZ();
+  tr.segments.push_back(seg);
+  double sink = 0.0;
+  g_allocations = 0;
+  g_counting = true;
+  for (long k = 0; k <= 10000; ++k) {
+    const DesiredState d = tr.at(k * 1e-3);
+    sink += d.R_WD(0, 0) + d.w_D.x() + d.dw_D.x();
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_TRUE(std::isfinite(sink));
+}

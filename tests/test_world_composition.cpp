@@ -489,3 +489,57 @@ output:
   EXPECT_LT(t, 2.0);  // between the rows at 1.5 and 2.0 s
   EXPECT_NEAR(c["position"][0].get<double>(), 7.9, 0.5);
 }
+
+// ---- Coherence between clearance queries ---------------------------------------------------------
+
+// World::clearance carries each (part, object) pair's distance bound from one query to the next
+// (lowered by motionBound): along random walks round the lamp post mesh beside a box and a ground
+// plane (steps of 1 mm to 10 cm with turns and gimbal moves, and jumps), the coherent world gives
+// the same clearance, nearest part and object as a world queried afresh each time: the same exact
+// FCL queries decide both, so the distances agree to rounding (1e-12 m).
+TEST(WorldCoherence, SameClearanceAsAFreshQuery) {
+  VehicleParams v;
+  v.tool.contact.enabled = true;
+  WorldConfig cfg;
+  MeshPlacement post;
+  post.name = "lamp_post";
+  post.mesh = std::make_shared<const TriangleMesh>(loadMesh((kSourceDir / "meshes" / "lamp_post.glb").string(), "test"));
+  cfg.meshes.push_back(post);
+  cfg.primitives.push_back(boxAt("crate", Vector3d(0.9, 0.4, 0.3), Vector3d(0.4, 0.4, 0.6)));
+  cfg.primitives.push_back(planeAt("ground", Vector3d::Zero(), Vector3d::UnitZ()));
+  World coherent(cfg, v), fresh(cfg, v);
+  std::mt19937 rng(988);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  StateVector x = bodyState(Vector3d(0.6, 0.0, 2.0), Vector3d::Zero());
+  int pruned_cases = 0, queries = 0;
+  for (int walk = 0; walk < 20; ++walk) {
+    const double step = std::pow(10.0, -3.0 + 2.0 * (u(rng) + 1.0) / 2.0);  // 1 mm .. 10 cm
+    for (int k = 0; k < 100; ++k) {
+      StateVector y = x;
+      y.segment<3>(idx::kP) += step * Vector3d(u(rng), u(rng), u(rng));
+      const Vector3d p = y.segment<3>(idx::kP);
+      const double rho = std::hypot(p.x(), p.y());
+      if (rho < 0.35 || rho > 1.5 || p.z() < 0.3 || p.z() > 4.5) y.segment<3>(idx::kP) = Vector3d(0.6 * u(rng) > 0 ? 0.6 : -0.6, 0.3 * u(rng), 1.0 + 3.0 * (u(rng) + 1.0) / 2.0);
+      const Eigen::Quaterniond q(y[idx::kQ], y[idx::kQ + 1], y[idx::kQ + 2], y[idx::kQ + 3]);
+      const Eigen::Quaterniond q1 = (q * Eigen::Quaterniond(Eigen::AngleAxisd(step * u(rng), Vector3d(u(rng), u(rng), u(rng)).normalized()))).normalized();
+      y.segment<4>(idx::kQ) << q1.w(), q1.x(), q1.y(), q1.z();
+      for (int a = 0; a < 4; ++a) y[idx::kAlpha + a] += step * u(rng), y[idx::kBeta + a] += step * u(rng);
+      for (const bool exclude_tip : {true, false}) {
+        ClearanceResult a, b;
+        coherent.clearance(y, exclude_tip, a);
+        fresh.forgetCoherence();
+        fresh.clearance(y, exclude_tip, b);
+        ++queries;
+        ASSERT_NEAR(a.distance, b.distance, 1e-12) << walk << " " << k;
+        ASSERT_EQ(a.part, b.part) << walk << " " << k;
+        ASSERT_EQ(a.object, b.object) << walk << " " << k;
+        ASSERT_EQ(a.collision, b.collision);
+        EXPECT_LT((a.p_part_W - b.p_part_W).norm(), 1e-9);
+        pruned_cases += a.distance < 0.3;
+      }
+      x = y;
+    }
+  }
+  EXPECT_GT(pruned_cases, 100);  // many queries near the post, where the pairs compete
+  std::printf("%d queries compared, %d within 0.3 m of the world\n", queries, pruned_cases);
+}

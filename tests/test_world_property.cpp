@@ -212,6 +212,7 @@ StateVector bodyState(const Vector3d& p_W, const Vector3d& v_W) {
 
 struct ContactFigures {
   long cases = 0, ticks_in_contact = 0, multi_plane_ticks = 0, crossed_sheets = 0;
+  long wrapped_ticks = 0;  // on a sheet's back after going round its edge
   double worst_penetration_ratio = 0.0;  // penetration / energy bound
   double worst_energy_gain = 0.0;        // J, the largest tick-to-tick rise (allowed share subtracted)
 };
@@ -273,9 +274,13 @@ bool contactCase(std::mt19937& rng, bool pressed, ContactFigures& fig) {
   const ContactParams& c = v.tool.contact;
   const double m = model.mass;
   // The side of each sheet the tip starts on.
+  // The side a sheet is approached from: where the tip starts, changed only when the tip is
+  // beyond the sheet's edge (it can go round it to the back; through the square it cannot).
   std::vector<double> side(truth.size(), 1.0);
   for (std::size_t o = 0; o < truth.size(); ++o)
     if (truth[o].kind == Truth::kSheet) side[o] = (truth[o].X_WO.inverse() * p0).z() >= 0 ? 1.0 : -1.0;
+  const std::vector<double> start_side = side;
+  std::vector<long> wrapped_at(truth.size(), -1);
   const auto elastic = [&](const ContactPatch& patch, const Vector3d& p) {
     double e = 0;
     for (int i = 0; i < patch.count; ++i) {
@@ -294,6 +299,16 @@ bool contactCase(std::mt19937& rng, bool pressed, ContactFigures& fig) {
     }
     const Vector3d p = x.segment<3>(idx::kP), vel = x.segment<3>(idx::kV);
     const ContactPatch& patch = *integ.contactPatch();
+    for (std::size_t o = 0; o < truth.size(); ++o) {
+      if (truth[o].kind != Truth::kSheet) continue;
+      const Vector3d p_O = truth[o].X_WO.inverse() * p;
+      const bool beyond = std::abs(p_O.x()) >= truth[o].half.x() || std::abs(p_O.y()) >= truth[o].half.y();
+      const double now = p_O.z() >= 0 ? 1.0 : -1.0;
+      if (beyond && now != side[o]) {
+        side[o] = now;
+        wrapped_at[o] = k;
+      }
+    }
     // The energy available to press into the world: the initial kinetic energy and gravity's work.
     const double available = ke0 + m * g_W.dot(p - p0);
     const double bound = std::pow((c.exponent + 1) * std::max(available, 0.0) / c.stiffness, 1 / (c.exponent + 1));
@@ -319,7 +334,11 @@ bool contactCase(std::mt19937& rng, bool pressed, ContactFigures& fig) {
         const Vector3d p_O = t.X_WO.inverse() * p;
         const bool over = std::abs(p_O.x()) < t.half.x() && std::abs(p_O.y()) < t.half.y();
         if (over) {
-          EXPECT_GT(pl.normal_W.dot(t.normal(p, side[pl.feature])), 0.99) << "tick " << k;
+          EXPECT_GT(pl.normal_W.dot(t.normal(p, side[pl.feature])), 0.99)
+              << "tick " << k << ", start side " << start_side[pl.feature] << ", round the edge at tick "
+              << wrapped_at[pl.feature];
+          // A tip that went round the edge to the back presses the back (the side it came from).
+          fig.wrapped_ticks += side[pl.feature] != start_side[pl.feature];
         } else {  // beyond the edge: toward the tip from the edge's nearest point
           const Vector3d q_O(std::clamp(p_O.x(), -t.half.x(), t.half.x()), std::clamp(p_O.y(), -t.half.y(), t.half.y()), 0.0);
           const Vector3d edge = t.X_WO.linear() * (p_O - q_O).normalized();
@@ -451,6 +470,8 @@ TEST(WorldProperty, ContactOverComposedWorlds) {
               "worst energy rise beyond the allowance %.3g J\n",
               impacts.cases, impacts.ticks_in_contact, impacts.multi_plane_ticks, impacts.worst_penetration_ratio,
               impacts.worst_energy_gain);
+  std::printf("ticks on a sheet's back after going round its edge: pressed %ld, impacts %ld\n", pressed.wrapped_ticks,
+              impacts.wrapped_ticks);
   EXPECT_GT(pressed.cases, n * 3 / 4);
   EXPECT_GT(impacts.cases, n * 3 / 4);
   EXPECT_GT(pressed.ticks_in_contact, 20L * pressed.cases);

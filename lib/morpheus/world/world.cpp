@@ -158,6 +158,7 @@ World::World(const WorldConfig& config, const VehicleParams& vehicle) : impl_(st
   for (const Primitive& p : config.primitives) impl_->addPrimitive(p);
   impl_->buildParts(vehicle);
   impl_->pairs.resize(impl_->objects.size() * kNumVehicleParts);
+  impl_->pair_lower.assign(impl_->objects.size() * kNumVehicleParts, -kWorldInf);
   impl_->hits.resize(impl_->objects.size());
   impl_->order.resize(impl_->objects.size());
 }

@@ -110,7 +110,13 @@ class World : public ContactSurface {
 
   // Clearance of the vehicle at state x (pose and gimbal angles), every part counted except the
   // tool tip when `exclude_tip` (in intended contact). No allocation.
+  // Each query keeps every (part, object) pair's distance bound for the next one, which lowers
+  // them by motionBound from its state: pairs that cannot be nearest make no FCL query, and the
+  // nearest pair's query is seeded with its last distance plus the motion. The result is the
+  // same as without (the same exact queries decide it; test WorldCoherence).
   void clearance(const StateVector& x, bool exclude_tip, ClearanceResult& out);
+  // The next clearance query starts afresh (for tests comparing with and without coherence).
+  void forgetCoherence();
 
   // An upper bound of the distance any point of a part other than the tip moves over the
   // interpolated motion from x0 to x1 (m; position linear, attitude slerp, gimbal angles linear).

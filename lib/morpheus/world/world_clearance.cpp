@@ -131,21 +131,51 @@ void World::Impl::tipClearance(const PointHit& hit, ClearanceResult& out) const 
   out.p_part_W = dir.norm() > 0.0 ? Eigen::Vector3d(c - r_tip * dir.normalized()) : c;
 }
 
-// Every (part, object) pair with a lower bound of its distance, nearest first: the larger of the
-// bounding boxes' distance and d_ref - |c_P - p_ref| - rho_P (a point p_ref at distance d_ref
-// from the world, the part inside the ball of radius rho_P about c_P: triangle inequality).
-std::size_t World::Impl::sortPairs(const Eigen::Vector3d& p_ref, double d_ref) {
+// Every (part, object) pair with a lower bound of its distance, nearest first: the largest of
+// the bounding boxes' distance, d_ref - |c_P - p_ref| - rho_P (a point p_ref at distance d_ref
+// from the world, the part inside the ball of radius rho_P about c_P: triangle inequality), and
+// the pair's bound at the last query minus `moved` (no point of a part moved farther since).
+std::size_t World::Impl::sortPairs(const Eigen::Vector3d& p_ref, double d_ref, double moved) {
   std::size_t n = 0;
+  const int no = static_cast<int>(objects.size());
   for (int k = 0; k < kPartToolTip; ++k) {
     const Part& part = parts[k];
     if (!part.active) continue;
     const double ball = d_ref - (part.X_WP.translation() - p_ref).norm() - part.bounding_radius;
-    for (int o = 0; o < static_cast<int>(objects.size()); ++o)
-      pairs[n++] = {std::max(boxDistance(part.box_W, objects[o].box_W), ball), k, o};
+    for (int o = 0; o < no; ++o) {
+      const double kept = coherent ? pair_lower[k * no + o] - moved : -kWorldInf;
+      pairs[n++] = {std::max({boxDistance(part.box_W, objects[o].box_W), ball, kept}), k, o};
+    }
   }
   std::sort(pairs.begin(), pairs.begin() + static_cast<long>(n),
             [](const Impl::Pair& a, const Impl::Pair& b) { return a.lower < b.lower; });
   return n;
+}
+
+void World::forgetCoherence() { impl_->coherent = false; }
+
+// The exact queries over the sorted pairs, each seeded with the best distance so far (FCL prunes
+// what cannot beat it), until the next lower bound is above the best. Records each pair's lower
+// bound at this state (exact where computed) for the next query.
+void World::Impl::searchPairs(std::size_t n, double seed, ClearanceResult& out) {
+  Impl& w = *this;
+  out.distance = seed;
+  out.part = -1;
+  const int no = static_cast<int>(w.objects.size());
+  fcl::DistanceResultd r;
+  std::size_t i = 0;
+  for (; i < n && w.pairs[i].lower <= out.distance; ++i) {
+    const double d = w.exactDistance(w.pairs[i].part, w.pairs[i].object, out.distance, r);
+    w.pair_lower[w.pairs[i].part * no + w.pairs[i].object] = d;  // exact, or the seed below it
+    if (d < out.distance) {
+      out.distance = d;
+      out.part = w.pairs[i].part;
+      out.object = w.pairs[i].object;
+      out.p_world_W = r.nearest_points[0];
+      out.p_part_W = r.nearest_points[1];
+    }
+  }
+  for (; i < n; ++i) w.pair_lower[w.pairs[i].part * no + w.pairs[i].object] = w.pairs[i].lower;
 }
 
 void World::clearance(const StateVector& x, bool exclude_tip, ClearanceResult& out) {
@@ -165,21 +195,16 @@ void World::clearance(const StateVector& x, bool exclude_tip, ClearanceResult& o
   // (The tip centre inside a primitive, hit.distance < 0: the rod intersects, FCL's distance 0.)
   const double r_tip = w.vehicle.tool.contact.tip_radius;
   const double seed = tip && !exclude_tip ? std::max(hit.distance - r_tip, 1e-12) : std::max(hit.distance, 0.0) + 1e-12;
-  const std::size_t n = w.sortPairs(p_ref, hit.distance);
-  out.distance = seed;
-  // Exact queries, each seeded with the best distance so far (FCL prunes what cannot beat it),
-  // until the next lower bound is above the best.
-  fcl::DistanceResultd r;
-  for (std::size_t i = 0; i < n && w.pairs[i].lower <= out.distance; ++i) {
-    const double d = w.exactDistance(w.pairs[i].part, w.pairs[i].object, out.distance, r);
-    if (d < out.distance) {
-      out.distance = d;
-      out.part = w.pairs[i].part;
-      out.object = w.pairs[i].object;
-      out.p_world_W = r.nearest_points[0];
-      out.p_part_W = r.nearest_points[1];
-    }
-  }
+  const double moved = w.coherent ? motionBound(w.x_coherent, x) : kWorldInf;
+  const std::size_t n = w.sortPairs(p_ref, hit.distance, moved);
+  // The least pair distance is at most the last one plus the motion (with a margin for rounding;
+  // should nothing come below it, the search runs again from the plain seed).
+  const double near = w.coherent && std::isfinite(w.best_exact) ? (w.best_exact + moved) * (1.0 + 1e-9) + 1e-9 : kWorldInf;
+  w.searchPairs(n, std::min(seed, near), out);
+  if (out.part < 0 && near < seed) w.searchPairs(n, seed, out);
+  w.best_exact = out.part >= 0 ? out.distance : kWorldInf;
+  w.coherent = true;
+  w.x_coherent = x;
   if (out.part < 0) {  // nothing below the seed: the tip decides, or (rounding) the reference part
     out.distance = tip && !exclude_tip ? INFINITY : std::max(hit.distance, 0.0);
     out.part = tip && !exclude_tip ? -1 : (tip ? kPartToolRod : kPartBody);

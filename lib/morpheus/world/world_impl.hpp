@@ -70,6 +70,14 @@ struct World::Impl {
     int part, object;
   };
   std::vector<Pair> pairs;
+  // Coherence from one clearance query to the next (docs/world.md "Costs"): at state x_coherent,
+  // a lower bound of each pair's distance (its exact distance when one was computed; index
+  // part * objects + object) and the least exact pair distance found. A motion whose points move
+  // at most D (World::motionBound) lowers each by at most D and raises the least by at most D.
+  bool coherent = false;
+  StateVector x_coherent = StateVector::Zero();
+  std::vector<double> pair_lower;
+  double best_exact = kWorldInf;
   // refreshPatch's work arrays, one entry per object (sized at construction).
   mutable std::vector<PointHit> hits;
   mutable std::vector<int> order;
@@ -79,7 +87,8 @@ struct World::Impl {
   void buildParts(const VehicleParams& v);
   void poseParts(const StateVector& x);
   double exactDistance(int part, int object, double best, fcl::DistanceResultd& r) const;
-  std::size_t sortPairs(const Eigen::Vector3d& p_ref, double d_ref);
+  std::size_t sortPairs(const Eigen::Vector3d& p_ref, double d_ref, double moved);
+  void searchPairs(std::size_t n, double seed, ClearanceResult& out);
   void tipClearance(const PointHit& hit, ClearanceResult& out) const;
   void pointQuery(const Eigen::Vector3d& p_W, PointHit& hit) const;
   void pointToObject(const Eigen::Vector3d& p_W, int object, PointHit& hit) const;
