@@ -224,32 +224,88 @@ TEST(SurfaceField, FlatFaceIsExactWhateverTheTriangles) {
   }
 }
 
-// N' and N'' are the time derivatives of N along p(t): the central differences (f(t + h) -
-// f(t - h)) / 2h of N and of N' agree with them to their truncation error h^2 / 6 |f'''| (f'''
-// taken from a third difference at step H = 0.02 s, doubled) plus rounding (1e-15 |f| / h).
+namespace {
+
+// The quadrature points of SurfaceField's rule (surface_field.hpp: m = ceil(longest edge / (R / 8)),
+// m^2 sub-triangles, centroid and area), rebuilt here for the derivative test's bound.
+struct QPoint {
+  Vector3d x;
+  double a;
+};
+std::vector<QPoint> quadraturePoints(const Mesh& mesh, double R) {
+  std::vector<QPoint> q;
+  for (const auto& t : mesh.t) {
+    const Vector3d a = mesh.v[t[0]], b = mesh.v[t[1]], c = mesh.v[t[2]];
+    const int m = std::max(1, static_cast<int>(std::ceil(longestEdge(mesh, t) / (R / 8.0))));
+    const Vector3d eu = (b - a) / m, ev = (c - a) / m;
+    const double sub = area(mesh, t) / (double(m) * m);
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; i + j < m; ++j) {
+        q.push_back({a + (i + 1.0 / 3) * eu + (j + 1.0 / 3) * ev, sub});
+        if (i + j <= m - 2) q.push_back({a + (i + 2.0 / 3) * eu + (j + 2.0 / 3) * ev, sub});
+      }
+  }
+  return q;
+}
+
+}  // namespace
+
+// N' and N'' are the time derivatives of N along p(t), checked by central differences
+// (f(t + h) - f(t - h)) / 2h of N and of N' with h = 1e-4 s. Their truncation error is
+// h^2 / 6 sup |f'''|, and f''' = sum a n d^k w / dt^k (k = 3 for N, 4 for N') with, from
+// s = y.y (|y| <= R where w != 0), s' = 2 y.v, s'' = 2 (v.v + y.a), s''' = 2 (3 v.a + y.j),
+// s'''' = 2 (3 a.a + 4 v.j + y.snap) and w' = -3 u^2 / R^2, w'' = 6 u / R^4, w''' = -6 / R^6:
+//   |d3w/dt3| <= |w'''| |s'|^3 + 3 |w''| |s'| |s''| + |w'| |s'''|,
+//   |d4w/dt4| <= 6 |w'''| |s'|^2 |s''| + |w''| (3 |s''|^2 + 4 |s'| |s'''|) + |w'| |s''''|,
+// summed over the area within reach (the points within R, rebuilt here); plus rounding
+// 1e-15 |f| / h; and for N' a kink: w''' jumps where a point crosses the ball's boundary, so N'''
+// jumps by a |w'''| |s'|^3 per crossing, which shifts the central difference by at most h / 2 of
+// the jump; the points that can cross within +-h are those within h |v| of the boundary.
 TEST(SurfaceField, TimeDerivativesAreThoseAlongTheMotion) {
-  const Mesh m = cylinderMesh(1.5, 96, -2.0, 0.1, 140);
+  const Mesh mesh = cylinderMesh(1.5, 96, 2.0, 0.1, 60);
   const double R = 0.8;
-  const SurfaceField f(m.v, m.t, R, Eigen::AlignedBox3d(Vector3d(-3, -3, 2), Vector3d(3, 3, 8)));
+  const SurfaceField f(mesh.v, mesh.t, R, Eigen::AlignedBox3d(Vector3d(-3, -3, 2), Vector3d(3, 3, 8)));
+  const std::vector<QPoint> pts = quadraturePoints(mesh, R);
+  ASSERT_EQ(pts.size(), f.points());
   // p(t) at 0.35-0.45 m from the wall, round it and up and down.
-  auto at = [&f](double t) {
+  auto path = [](double t, Vector3d& p, Vector3d& v, Vector3d& a) {
     const double r = 1.9 + 0.05 * std::sin(3 * t), ph = 0.8 * t, z = 5 + 0.3 * std::sin(t);
     const double dr = 0.15 * std::cos(3 * t), ddr = -0.45 * std::sin(3 * t);
-    const Vector3d p(r * std::cos(ph), r * std::sin(ph), z);
-    const Vector3d v(dr * std::cos(ph) - 0.8 * r * std::sin(ph), dr * std::sin(ph) + 0.8 * r * std::cos(ph), 0.3 * std::cos(t));
-    const Vector3d a(ddr * std::cos(ph) - 1.6 * dr * std::sin(ph) - 0.64 * r * std::cos(ph),
-                     ddr * std::sin(ph) + 1.6 * dr * std::cos(ph) - 0.64 * r * std::sin(ph), -0.3 * std::sin(t));
+    p = Vector3d(r * std::cos(ph), r * std::sin(ph), z);
+    v = Vector3d(dr * std::cos(ph) - 0.8 * r * std::sin(ph), dr * std::sin(ph) + 0.8 * r * std::cos(ph), 0.3 * std::cos(t));
+    a = Vector3d(ddr * std::cos(ph) - 1.6 * dr * std::sin(ph) - 0.64 * r * std::cos(ph),
+                 ddr * std::sin(ph) + 1.6 * dr * std::cos(ph) - 0.64 * r * std::sin(ph), -0.3 * std::sin(t));
+  };
+  auto at = [&](double t) {
+    Vector3d p, v, a;
+    path(t, p, v, a);
     return f.sample(p, v, a);
   };
-  const double h = 1e-4, H = 0.02;
+  // Bounds of the path's derivatives (each term of x, y bounded by its amplitude, times sqrt 2
+  // for the two components, plus z's): |v| < 1.7, |a| < 2.5, |j| < 6, |snap| < 15.
+  const double v = 1.7, ac = 2.5, j = 6.0, sn = 15.0;
+  const double s1 = 2 * R * v, s2 = 2 * (v * v + R * ac), s3 = 2 * (3 * v * ac + R * j), s4 = 2 * (3 * ac * ac + 4 * v * j + R * sn);
+  const double w1 = 3 / (R * R), w2 = 6 / std::pow(R, 4), w3 = 6 / std::pow(R, 6);
+  const double d3w = w3 * s1 * s1 * s1 + 3 * w2 * s1 * s2 + w1 * s3;
+  const double d4w = 6 * w3 * s1 * s1 * s2 + w2 * (3 * s2 * s2 + 4 * s1 * s3) + w1 * s4;
+  const double h = 1e-4;
   for (double t = 0.0; t < 6.0; t += 0.37) {
     const auto s = at(t), sp = at(t + h), sm = at(t - h);
-    const auto s1 = at(t + H), s2 = at(t + 2 * H), m1 = at(t - H), m2 = at(t - 2 * H);
-    const double n3 = ((s2.N - 2 * s1.N + 2 * m1.N - m2.N) / (2 * H * H * H)).norm();
-    const double d3 = ((s2.dN - 2 * s1.dN + 2 * m1.dN - m2.dN) / (2 * H * H * H)).norm();
-    EXPECT_LT(((sp.N - sm.N) / (2 * h) - s.dN).norm(), h * h / 6 * 2 * n3 + 1e-15 * s.N.norm() / h) << "t " << t;
-    EXPECT_LT(((sp.dN - sm.dN) / (2 * h) - s.ddN).norm(), h * h / 6 * 2 * d3 + 1e-15 * s.dN.norm() / h) << "t " << t;
+    Vector3d p, vv, a;
+    path(t, p, vv, a);
+    double reach_area = 0.0, kink = 0.0;
+    for (const QPoint& q : pts) {
+      const double d = (p - q.x).norm();
+      if (d < R + h * v) reach_area += q.a;
+      if (std::abs(d - R) <= h * v) kink += q.a * w3 * s1 * s1 * s1;
+    }
+    const double e1 = ((sp.N - sm.N) / (2 * h) - s.dN).norm(), e2 = ((sp.dN - sm.dN) / (2 * h) - s.ddN).norm();
+    EXPECT_LT(e1, h * h / 6 * reach_area * d3w + 1e-15 * s.N.norm() / h) << "t " << t;
+    EXPECT_LT(e2, h * h / 6 * reach_area * d4w + 1e-15 * s.dN.norm() / h + h / 2 * kink) << "t " << t;
     EXPECT_GT(s.dN.norm(), 0.0);
+    // The differences are errors of the differencing, not of the derivatives: far below them.
+    EXPECT_LT(e1, 1e-4 * s.dN.norm());
+    EXPECT_LT(e2, 1e-3 * s.ddN.norm());
   }
 }
 
@@ -282,11 +338,11 @@ TEST(SurfaceField, MeshCylinderMatchesTheAnalyticNormalWithinItsTessellationBoun
               worst_bound, 2 * M_PI / n);
 }
 
-// A UV sphere (r = 1.5 m, 192 segments, 96 bands) at 300 random points 0.3-0.6 m outside: within
+// A UV sphere (r = 1.5 m, 288 segments, 144 bands) at 300 random points 0.3-0.6 m outside: within
 // its (first-order) tessellation bound of the analytic inward normal (towards the centre).
 TEST(SurfaceField, MeshSphereMatchesTheAnalyticNormalWithinItsTessellationBound) {
   const double r = 1.5, R = 0.8;
-  const Mesh m = sphereMesh(r, 192, 96);
+  const Mesh m = sphereMesh(r, 288, 144);
   const SurfaceField f(m.v, m.t, R, Eigen::AlignedBox3d(Vector3d(-2.1, -2.1, -2.1), Vector3d(2.1, 2.1, 2.1)));
   std::mt19937 rng(23);
   std::normal_distribution<double> G(0.0, 1.0);
