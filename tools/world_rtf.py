@@ -7,8 +7,8 @@ Runs, interleaved (one run of each per round, --repeat rounds):
   pipe                  at its shipped log rate
   corkscrew@100Hz       scenarios/corkscrew.yaml with output.log_rate=100
 and prints each one's median real-time factor (summary.json, wall clock), its ratio to the flip's
-median, the same from CPU time (the process's CPU time, children's rusage, less that of the same
-run cut to 0.01 s: the loading and start-up; on a loaded machine the wall clock counts the time
+median, the same from CPU time (the process's CPU time, children's rusage, less that of
+`morpheus-sim validate` on the same scenario: the start-up and the loading; on a loaded machine the wall clock counts the time
 the process waited for a core, the CPU time does not), and the per-tick collision check's exact
 clearance queries per tick (summary.json `collision_queries` / integrator ticks). Collision is
 checked at every control tick in every run.
@@ -43,14 +43,19 @@ def children_cpu():
     return r.ru_utime + r.ru_stime
 
 
-def run(binary, scenario, sets, out_dir):
-    """The run's summary and the CPU time (s) the process took."""
-    cmd = [str(binary), str(REPO / "scenarios" / scenario), "--quiet", "--out", str(out_dir)]
+def run(binary, scenario, sets, out_dir, validate=False):
+    """The run's summary (None for validate) and the CPU time (s) the process took."""
+    cmd = [str(binary)] + (["validate"] if validate else []) + [str(REPO / "scenarios" / scenario)]
+    cmd += [] if validate else ["--quiet", "--out", str(out_dir)]
     for s in sets:
         cmd += ["--set", s]
     cpu0 = children_cpu()
     proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     cpu = children_cpu() - cpu0
+    if validate:
+        if proc.returncode != 0:
+            sys.exit(f"validate failed (exit {proc.returncode}): {' '.join(cmd)}\n{proc.stderr}")
+        return None, cpu
     summary = Path(out_dir) / "summary.json"
     if proc.returncode not in (0, 1) or not summary.exists():
         sys.exit(f"run failed (exit {proc.returncode}): {' '.join(cmd)}\n{proc.stderr}")
@@ -69,7 +74,7 @@ def main():
         for rnd in range(args.repeat):
             for name, scenario, sets in RUNS:
                 s, cpu = run(args.bin, scenario, sets, Path(tmp) / f"{name}_{rnd}")
-                _, cpu_start = run(args.bin, scenario, sets + ["duration=0.01"], Path(tmp) / f"{name}_{rnd}_start")
+                _, cpu_start = run(args.bin, scenario, sets, None, validate=True)
                 rtf[name].append(s["real_time_factor"])
                 cpu_rtf[name].append(s["simulated_time"] / max(cpu - cpu_start, 1e-9))
                 ticks = s["integrator"]["ticks"]
