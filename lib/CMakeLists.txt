@@ -1,5 +1,6 @@
 add_library(morpheus
   morpheus/io/yaml_reader.cpp
+  morpheus/link/mavlink.cpp
   morpheus/model/vehicle.cpp
   morpheus/model/dynamics.cpp
   morpheus/model/contact.cpp

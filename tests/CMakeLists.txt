@@ -167,3 +167,13 @@ if(MORPHEUS_SLOW_TESTS)
   set_tests_properties(WorldPropertySlow PROPERTIES LABELS "slow" ENVIRONMENT "MORPHEUS_PROPERTY_CASES=2000"
                        TIMEOUT 3600)
 endif()
+
+# The MAVLink 2 codec (lib/morpheus/link, docs/px4.md) against node-mavlink (tools/mavlink, npm ci
+# by tools/setup.sh --tests): every message type, both directions, 3000 random messages each.
+add_executable(mavlink_tool link/mavlink_tool.cpp)
+target_compile_options(mavlink_tool PRIVATE ${MORPHEUS_WARNINGS})
+target_link_libraries(mavlink_tool PRIVATE morpheus)
+add_test(NAME MavlinkCodecNode
+         COMMAND ${MORPHEUS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/link/test_codec.mjs --tool $<TARGET_FILE:mavlink_tool>
+                 --repo ${PROJECT_SOURCE_DIR} --cases 3000)
+set_tests_properties(MavlinkCodecNode PROPERTIES LABELS "node" TIMEOUT 300)

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The library's folders form layers; a file may include only its own folder and lower layers.
 
-    io (YAML reading, CSV/JSON writing)  <  model (vehicle, dynamics, actuators)
+    io (YAML reading, CSV/JSON writing), link (the MAVLink codec)  <  model (vehicle, dynamics, actuators)
     <  control (trajectory, controller, allocation), integrate (SUNDIALS, RK4), world (meshes, FCL),
        sensors (IMU, GNSS, ... models)
     <  scenario (loading a scenario)  <  export (glTF replay export, manifest)
@@ -14,7 +14,7 @@ import pathlib
 import re
 import sys
 
-LAYER = {"io": 0, "model": 1, "control": 2, "integrate": 2, "world": 2, "sensors": 2, "scenario": 3, "export": 4, "sim": 5, "batch": 6}
+LAYER = {"io": 0, "link": 0, "model": 1, "control": 2, "integrate": 2, "world": 2, "sensors": 2, "scenario": 3, "export": 4, "sim": 5, "batch": 6}
 ROOT = pathlib.Path(__file__).resolve().parent.parent / "lib" / "morpheus"
 INCLUDE = re.compile(r'#include\s+"morpheus/([a-z_]+)/[a-z_]+\.hpp"')
 

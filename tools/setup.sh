@@ -80,16 +80,18 @@ cmake --build build -j"$(nproc)"
 
 # node packages from the committed lockfiles: the Khronos glTF-Validator (tools/gltf) and the
 # browser viewer (tools/viewer: three.js, esbuild, playwright-core), bundled into
-# tools/viewer/dist. npm ci only when node_modules is missing or older than the lockfile.
+# tools/viewer/dist; node-mavlink (tools/mavlink), the independent MAVLink implementation the
+# simulator's codec is tested against. npm ci only when node_modules is missing or older than the lockfile.
 npm_ci() {
   [ -f "$1/node_modules/.package-lock.json" ] && [ "$1/node_modules/.package-lock.json" -nt "$1/package-lock.json" ] && return 0
   (cd "$1" && npm ci --no-audit --no-fund --silent)
 }
 if command -v npm >/dev/null && command -v node >/dev/null; then
   npm_ci tools/gltf
+  npm_ci tools/mavlink
   npm_ci tools/viewer && (cd tools/viewer && npm run --silent build)
 else
   echo "setup: WARNING: node 20 with npm is not on this machine (it is a prerequisite, not installed here):" >&2
   echo "setup: the glTF validator (tools/gltf) and the viewer (tools/view, tools/render_frames) are not installed," >&2
-  echo "setup: and the tests labelled browser will fail" >&2
+  echo "setup: nor node-mavlink (tools/mavlink); the tests labelled browser and node will fail" >&2
 fi
