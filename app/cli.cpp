@@ -25,6 +25,8 @@ const char* const kExitCodesHelp =
     "         written, or one in use by another run (the message names the holder)\n"
     "  3      simulation failed (outputs written, marked failed and partial)\n"
     "  4      internal error\n"
+    "  5      px4: the autopilot link ended the run (no connection within --connect-timeout, no answer within\n"
+    "         --timeout in lockstep, or the autopilot disconnected; outputs flushed and marked partial)\n"
     "  128+N  stopped by signal N: 129 SIGHUP, 130 SIGINT, 131 SIGQUIT, 143 SIGTERM (outputs flushed and\n"
     "         marked partial; a second signal ends the run at once, leaving only .partial files)";
 

@@ -18,6 +18,7 @@ constexpr int kExitOk = 0;
 constexpr int kExitBadInput = 2;
 constexpr int kExitFailed = 3;
 constexpr int kExitInternal = 4;
+constexpr int kExitLinkFailed = 5;  // morpheus-sim px4 (sim/px4_link.hpp)
 
 // The exit-code table of `morpheus-sim --help` (README, "Exit codes").
 extern const char* const kExitCodesHelp;

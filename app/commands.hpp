@@ -11,5 +11,6 @@ int schemaCommand(int argc, char** argv);    // the scenario and vehicle key tab
 int batchCommand(int argc, char** argv);     // many runs, sweeps, shards, baselines
 int mergeCommand(int argc, char** argv);     // join the shards of a batch
 int envelopeCommand(int argc, char** argv);  // force and torque envelopes
+int px4Command(int argc, char** argv);       // fly a scenario with an autopilot over MAVLink
 
 }  // namespace morpheus::cli

@@ -20,7 +20,8 @@ constexpr Command kCommands[] = {{"validate", morpheus::cli::validateCommand},
                                  {"schema", morpheus::cli::schemaCommand},
                                  {"batch", morpheus::cli::batchCommand},
                                  {"merge", morpheus::cli::mergeCommand},
-                                 {"envelope", morpheus::cli::envelopeCommand}};
+                                 {"envelope", morpheus::cli::envelopeCommand},
+                                 {"px4", morpheus::cli::px4Command}};
 
 // A first argument that is a word (no '.', no '/'), names no file and is no command: a command
 // mistyped or assumed (`morpheus-sim run x.yaml`), not a scenario.

@@ -57,6 +57,7 @@ int runCommand(int argc, char** argv) {
                "  morpheus-sim merge DIR... [--out DIR] [--junit FILE]\n"
                "  morpheus-sim envelope SCENARIO_OR_VEHICLE.yaml [--out DIR] [--set PATH=VALUE]... [--directions N]\n"
                "                        [--fault arm:I | rotor:I:upper|lower]... [--no-plot] [--quiet]\n"
+               "  morpheus-sim px4      SCENARIO.yaml [--port 4560] [--bind 127.0.0.1] [--realtime] [--timeout S] [--out DIR] ...\n"
                "Options may come before or after the scenario."};
   app.name("morpheus-sim");
   app.footer(kExitCodesHelp);

@@ -27,6 +27,8 @@ add_library(morpheus
   morpheus/sim/sensors_sim.cpp
   morpheus/sim/simulation.cpp
   morpheus/sim/run.cpp
+  morpheus/sim/px4_messages.cpp
+  morpheus/sim/px4_link.cpp
   morpheus/sim/metrics.cpp
   morpheus/sim/summary_world.cpp
   morpheus/batch/sweep_expand.cpp

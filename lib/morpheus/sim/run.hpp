@@ -63,6 +63,9 @@ class Run {
   // "interrupted" with "finished_by_caller": true, the exit code 0. Call once; throws OutputError
   // when the files cannot be written.
   RunResult finish();
+  // A section of summary.json written by finish(): `key` (not one of the run's own) holding the
+  // JSON value json_text (the PX4 link's statistics, sim/px4_link.hpp).
+  void addSummarySection(const std::string& key, const std::string& json_text);
 
  private:
   struct Impl;  // simulation.cpp

@@ -512,6 +512,7 @@ struct Run::Impl {
   LoopOutcome out;
   bool ended = false, finished = false, by_caller = false;
   std::array<double, kMaxCsvColumns> row{};
+  std::vector<std::pair<std::string, std::string>> sections;  // addSummarySection
 };
 
 Run::Impl::Impl(const Scenario& scenario, const RunOptions& options)
@@ -610,6 +611,10 @@ Readout Run::readout(bool with_clearance) {
 const Simulation& Run::simulation() const { return impl_->sim; }
 const Scenario& Run::scenario() const { return impl_->s; }
 
+void Run::addSummarySection(const std::string& key, const std::string& json_text) {
+  impl_->sections.emplace_back(key, json_text);
+}
+
 RunResult Run::finish() {
   if (impl_->finished) throw std::logic_error("Run::finish called twice");
   if (!impl_->ended) impl_->finishEarly();
@@ -699,6 +704,7 @@ RunResult Run::Impl::finish() {
     writeExportPartial(s, *recorder, {j["status"], j["partial"], csv ? csvColumns(s) : std::vector<std::string>{}},
                        opt.out_dir);
   }
+  for (const auto& [key, text] : sections) j[key] = nlohmann::json::parse(text);
   // Text that is not UTF-8 (a file name, say) is written with U+FFFD in its place, never thrown.
   result.summary = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
   if (opt.out_dir.empty()) return result;
