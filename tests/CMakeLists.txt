@@ -177,3 +177,14 @@ add_test(NAME MavlinkCodecNode
          COMMAND ${MORPHEUS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/link/test_codec.mjs --tool $<TARGET_FILE:mavlink_tool>
                  --repo ${PROJECT_SOURCE_DIR} --cases 3000)
 set_tests_properties(MavlinkCodecNode PROPERTIES LABELS "node" TIMEOUT 300)
+
+# The PX4 link (sim/px4_link.hpp, `morpheus-sim px4`; docs/px4.md): parser, frames and units, the
+# closed loop through a socket (tests/link/px4_peer.hpp), timeout, disconnect, real time, CLI.
+add_executable(morpheus_px4_tests test_px4_link.cpp)
+target_compile_options(morpheus_px4_tests PRIVATE ${MORPHEUS_WARNINGS})
+target_link_libraries(morpheus_px4_tests PRIVATE morpheus GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(morpheus_px4_tests PRIVATE
+  MORPHEUS_SIM_EXE="$<TARGET_FILE:morpheus-sim>"
+  MORPHEUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(morpheus_px4_tests morpheus-sim)
+gtest_discover_tests(morpheus_px4_tests DISCOVERY_TIMEOUT 60)
