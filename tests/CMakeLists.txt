@@ -188,3 +188,7 @@ target_compile_definitions(morpheus_px4_tests PRIVATE
   MORPHEUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(morpheus_px4_tests morpheus-sim)
 gtest_discover_tests(morpheus_px4_tests DISCOVERY_TIMEOUT 60)
+# The same test autopilot as a program (tools/px4_throughput.py).
+add_executable(px4_test_autopilot link/px4_test_autopilot.cpp)
+target_compile_options(px4_test_autopilot PRIVATE ${MORPHEUS_WARNINGS})
+target_link_libraries(px4_test_autopilot PRIVATE morpheus)
