@@ -2,6 +2,7 @@ add_library(morpheus
   morpheus/io/yaml_reader.cpp
   morpheus/link/mavlink.cpp
   morpheus/model/vehicle.cpp
+  morpheus/model/vehicle_px4.cpp
   morpheus/model/dynamics.cpp
   morpheus/model/contact.cpp
   morpheus/model/actuator_flow.cpp

@@ -16,6 +16,7 @@
 
 #include "cli_util.hpp"
 #include "link/px4_peer.hpp"
+#include "morpheus/io/yaml_reader.hpp"
 #include "morpheus/link/mavlink.hpp"
 #include "morpheus/scenario/scenario.hpp"
 #include "morpheus/sim/px4_link.hpp"
@@ -201,7 +202,7 @@ TEST(Px4Frames, SensorsAtRestReadAsPx4Expects) {
 // float32 rounding of each output (half an ulp of u, times the output's scale).
 TEST(Px4Mapping, DefaultMappingRoundTripsWithinFloat32) {
   const morpheus::Scenario s = morpheus::loadScenario(kSource + "/scenarios/hover.yaml");
-  const morpheus::Px4Mapping map = morpheus::defaultPx4Mapping(s.vehicle);
+  const morpheus::Px4Mapping map = morpheus::px4Mapping(s.vehicle);
   morpheus::ActuatorCommand cmd;
   for (int i = 0; i < 4; ++i) {
     cmd.alpha[i] = 0.3 * (i - 1.5);
@@ -229,6 +230,48 @@ TEST(Px4Mapping, DefaultMappingRoundTripsWithinFloat32) {
   EXPECT_EQ(held.alpha[0], back.alpha[0]);  // not finite: held
 }
 
+// The vehicle file's px4.outputs: a custom order and ranges, read; mistakes named at their key.
+TEST(Px4Mapping, VehicleFileOutputsAreReadAndChecked) {
+  const TempDir tmp("px4_map");
+  auto scenario = [&](const std::string& outputs) {
+    const auto path = tmp.path() / "s.yaml";
+    std::ofstream(path) << "name: m\nduration: 0.01\nvehicle:\n  file: " << kSource
+                        << "/scenarios/vehicles/morpheus.yaml\n  px4:\n    outputs: " << outputs
+                        << "\ncontroller: {type: geometric, rate: 1000}\n"
+                           "trajectory: {type: setpoints, points: [{t: 0, position: [0, 0, 1]}]}\n";
+    return path.string();
+  };
+  const morpheus::Scenario s = morpheus::loadScenario(
+      scenario("[{actuator: none}, {actuator: alpha, arm: 2, min: 1.0, max: -1.0}, {actuator: rotor_pair, arm: 4, max: 500}]"));
+  const morpheus::Px4Mapping map = morpheus::px4Mapping(s.vehicle);
+  EXPECT_EQ(map.outputs[0].target, morpheus::OutputTarget::kNone);
+  EXPECT_EQ(map.outputs[3].target, morpheus::OutputTarget::kNone);  // beyond the list
+  std::array<float, 16> u{};
+  u[1] = 1.0f;  // alpha of arm 2 at its `max` end: -1 rad (reversed)
+  u[2] = 1.0f;  // rotor pair 4 at 500 rad/s
+  int clamped = 0, invalid = 0;
+  const morpheus::ActuatorCommand c = morpheus::commandFromControls(map, u, morpheus::ActuatorCommand{}, clamped, invalid);
+  EXPECT_DOUBLE_EQ(c.alpha[1], -1.0);
+  EXPECT_DOUBLE_EQ(c.omega[6], 500.0);
+  EXPECT_DOUBLE_EQ(c.omega[7], 500.0);
+  EXPECT_DOUBLE_EQ(c.alpha[0], 0.0);
+  const std::pair<std::string, std::string> bad[] = {
+      {"[{actuator: flaps, arm: 1}]", "outputs[0].actuator"},
+      {"[{actuator: beta, arm: 5}]", "outputs[0].arm"},
+      {"[{actuator: beta, arm: 1, max: 2.0}]", "outputs[0].max"},
+      {"[{actuator: alpha}]", "outputs[0]"},
+      {"[]", "outputs"}};
+  for (const auto& [outputs, where] : bad) {
+    try {
+      morpheus::loadScenario(scenario(outputs));
+      ADD_FAILURE() << outputs << " was accepted";
+    } catch (const morpheus::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(where), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("s.yaml:"), std::string::npos) << e.what();
+    }
+  }
+}
+
 // ---- the closed loop ----
 
 morpheus::Scenario testScenario(double duration, const std::vector<std::string>& extra = {}) {
@@ -248,7 +291,7 @@ std::vector<double> inProcessRows(const morpheus::Scenario& s) {
   morpheus::Run run(s, opt);
   px4_peer::PeerController peer(s);
   morpheus::ActuatorCommand cmd = run.simulation().command();
-  const morpheus::Px4Mapping map = morpheus::defaultPx4Mapping(s.vehicle);
+  const morpheus::Px4Mapping map = morpheus::px4Mapping(s.vehicle);
   while (!run.done()) {
     const morpheus::Simulation& sim = run.simulation();
     const auto t_us = static_cast<std::uint64_t>(std::llround(sim.time() * 1e6));
@@ -299,14 +342,16 @@ int column(const morpheus::Scenario& s, const std::string& name) {
 // The link against the built-in controller: the autopilot sees p and v rounded to the messages'
 // units (|dp| <= 0.56 cm north, 0.38 cm east, 0.05 cm up; |dv| <= 0.5 cm/s per axis). The
 // position loop m e'' + K_v e' + K_p e = K_p dp + K_v dv (per axis) has the static gain 1 / K_p
-// and, with K_p = 12, K_v = 8 and the vehicle's mass (damping ratio K_v / (2 sqrt(K_p m)) near 1),
-// an impulse response of L1 norm within a factor 2 of it: |p_link - p_builtin| <= 2 (dp + K_v / K_p dv).
+// and, with K_p = 12, K_v = 8 and m = 3 kg (damping ratio zeta = K_v / (2 sqrt(K_p m)) = 0.67), an
+// impulse response of L1 norm (1 + e^-x) / (1 - e^-x) = 1.13 times it, x = pi zeta / sqrt(1 - zeta^2):
+// within a factor 2, so |p_link - p_builtin| <= 2 (dp + K_v / K_p dv).
 void expectNearBuiltIn(const morpheus::Scenario& s, const std::vector<double>& link_rows) {
   std::vector<double> builtin;
   morpheus::RunOptions opt;
   opt.rows = &builtin;
   morpheus::runScenario(s, opt);
   ASSERT_EQ(builtin.size(), link_rows.size());
+  ASSERT_NEAR(s.vehicle.mass, 3.0, 1e-12);  // the bound's damping ratio
   const double dp = 0.5 * 1e-7 * M_PI / 180.0 * morpheus::kEarthRadius, dv = 0.005;
   const double bound = 2.0 * (dp + s.gains.kv.x() / s.gains.kp.x() * dv);
   const std::size_t n = morpheus::csvColumns(s).size();

@@ -35,7 +35,7 @@ class PeerController {
  public:
   explicit PeerController(const morpheus::Scenario& s)
       : s_(s), model_(s.vehicle, s.ideal_actuators, s.gravity_W), allocator_(model_, s.allocator),
-        map_(morpheus::defaultPx4Mapping(s.vehicle)) {
+        map_(morpheus::px4Mapping(s.vehicle)) {
     const morpheus::Simulation start(s);  // the actuators as a run starts them
     x_ = start.state();
     last_ = start.command();

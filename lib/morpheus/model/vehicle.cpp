@@ -160,7 +160,7 @@ const std::vector<KeySpec>& vehicleKeys() {
   };
   static const std::vector<KeySpec> all = [] {
     std::vector<KeySpec> k = keys;
-    for (auto&& section : {shapeKeys(d), toolKeys(d), cameraKeys(d), dragKeys(d.drag)}) k.insert(k.end(), section.begin(), section.end());
+    for (auto&& section : {shapeKeys(d), toolKeys(d), cameraKeys(d), dragKeys(d.drag), px4Keys()}) k.insert(k.end(), section.begin(), section.end());
     return k;
   }();
   return all;
@@ -312,6 +312,12 @@ void applyVehicleYaml(MapReader& r, VehicleParams& p) {
     rangeCheck("alpha_min", "alpha_max", p.servo.alpha_min, p.servo.alpha_max, M_PI, "[-pi, pi]");
     rangeCheck("beta_min", "beta_max", p.servo.beta_min, p.servo.beta_max, M_PI / 2, "[-pi/2, pi/2]");
   }
+  // Last: its values are checked against the actuator ranges read above.
+  if (YAML::Node n = r.get("px4")) {
+    MapReader pr(n, r.childPath("px4"), src);
+    applyPx4Yaml(pr, p);
+    pr.finish();
+  }
 }
 
 void validateVehicle(const VehicleParams& p, const std::string& where) {
@@ -350,6 +356,17 @@ void validateVehicle(const VehicleParams& p, const std::string& where) {
     }
   }
   if (!(s.alpha_min < s.alpha_max) || !(s.beta_min < s.beta_max)) fail("servo angle ranges are not ordered");
+  const std::array<Px4OutputSpec, 16> outputs = px4Outputs(p);
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const Px4OutputSpec& o = outputs[i];
+    if (o.actuator == Px4Actuator::kNone) continue;
+    const double lo = o.actuator == Px4Actuator::kRotorPair ? r.speed_min : o.actuator == Px4Actuator::kAlpha ? s.alpha_min : s.beta_min;
+    const double hi = o.actuator == Px4Actuator::kRotorPair ? r.speed_max : o.actuator == Px4Actuator::kAlpha ? s.alpha_max : s.beta_max;
+    if (o.min < lo || o.min > hi || o.max < lo || o.max > hi) {
+      fail("px4.outputs[" + std::to_string(i) + "]: min and max must lie within the actuator's range [" + formatNumber(lo) +
+           ", " + formatNumber(hi) + "]");
+    }
+  }
   if (s.alpha_min < -M_PI - 1e-12 || s.alpha_max > M_PI + 1e-12) {
     fail("servo alpha range must lie within [-pi, pi] rad");
   }

@@ -61,6 +61,24 @@ struct ToolParams {
   ContactParams contact;
 };
 
+// The PX4 link's actuator mapping (vehicle file `px4.outputs`; sim/px4_messages.hpp): which
+// HIL_ACTUATOR_CONTROLS output (index 0..15) drives which actuator, and the actuator's values at
+// the output's ends (rotor pairs: u in [0, 1]; servos: u in [-1, 1]). Not given: MorphEUS's
+// default, outputs 0..3 the rotor pairs of arms 1..4, 4..7 their alpha, 8..11 their beta, each over
+// the actuator's whole range.
+enum class Px4Actuator { kNone, kRotorPair, kAlpha, kBeta };
+struct Px4OutputSpec {
+  Px4Actuator actuator = Px4Actuator::kNone;
+  int arm = 0;                 // 0..3
+  bool has_min = false, has_max = false;
+  double min = 0.0, max = 0.0;  // rad/s or rad at u_min and u_max (default: the actuator's range)
+};
+struct Px4Params {
+  bool given = false;  // px4.outputs in the vehicle file
+  std::array<Px4OutputSpec, 16> outputs{};
+  std::string where;   // file:line:column of px4.outputs
+};
+
 struct VehicleParams {
   std::string name = "morpheus-default";
   double mass = 3.0;  // kg
@@ -76,6 +94,7 @@ struct VehicleParams {
   ToolParams tool;
   CameraParams camera;
   DragParams drag;  // body drag (model/aero.hpp), zero by default
+  Px4Params px4;    // the PX4 link's output mapping
 
   // Per-arm maximum thrust (both rotors at speed_max), N.
   double maxArmThrust() const { return 2.0 * rotor.thrust_coefficient * rotor.speed_max * rotor.speed_max; }
@@ -86,6 +105,12 @@ void applyVehicleYaml(MapReader& reader, VehicleParams& params);
 // Apply only the actuator-model keys (scenario `actuators.servo` / `actuators.rotor`).
 void applyServoModelYaml(MapReader& reader, ServoParams& servo);
 void applyRotorModelYaml(MapReader& reader, RotorParams& rotor);
+
+// The vehicle file's `px4` section (model/vehicle_px4.cpp): read, and its key table.
+void applyPx4Yaml(MapReader& reader, VehicleParams& params);
+std::vector<KeySpec> px4Keys();
+// The resolved output specs (min/max filled in; the default when not given).
+std::array<Px4OutputSpec, 16> px4Outputs(const VehicleParams& params);
 
 // The vehicle file's keys (README "Vehicle file"): types, the ranges the reader checks, defaults
 // (from VehicleParams{}), units and meaning. Paths without the "vehicle." prefix.

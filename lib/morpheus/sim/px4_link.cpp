@@ -280,7 +280,7 @@ Px4LinkResult runPx4Link(const Scenario& s, const RunOptions& options, const Px4
     return result;
   }
   Run run(s, options);
-  Link link(run, o, options, client.fd, o.mapping ? o.mapping(s) : defaultPx4Mapping(s.vehicle));
+  Link link(run, o, options, client.fd, o.mapping ? o.mapping(s) : px4Mapping(s.vehicle));
   const LinkEnd end = link.fly();
   result.stats = link.stats();
   result.end = end == LinkEnd::kRunEnded ? LinkEnd::kCompleted : end;

@@ -44,7 +44,7 @@ struct Px4LinkOptions {
   GeodeticHome home;
   std::uint8_t sysid = 1, compid = 1;  // of our messages
   std::function<void(int port)> on_listening;  // called once listening (the bound port)
-  std::function<Px4Mapping(const Scenario&)> mapping;  // default: defaultPx4Mapping of the vehicle
+  std::function<Px4Mapping(const Scenario&)> mapping;  // default: px4Mapping of the vehicle
 };
 
 struct Px4LinkStats {

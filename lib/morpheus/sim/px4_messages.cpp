@@ -135,16 +135,20 @@ mv::HilGps gpsMessage(const SensorSuite& s, std::uint64_t t_us, const GeodeticHo
   return m;
 }
 
-Px4Mapping defaultPx4Mapping(const VehicleParams& v) {
+Px4Mapping px4Mapping(const VehicleParams& v) {
   Px4Mapping map;
-  const double w0 = v.rotor.speed_min, w1 = v.rotor.speed_max;
-  const ServoParams& sv = v.servo;
-  for (int i = 0; i < 4; ++i) {
-    map.outputs[i] = {OutputTarget::kRotorPair, i, 0.0, 1.0, w0, w1 - w0, w0, w1};
-    map.outputs[4 + i] = {OutputTarget::kAlpha, i, -1.0, 1.0, 0.5 * (sv.alpha_min + sv.alpha_max),
-                          0.5 * (sv.alpha_max - sv.alpha_min), sv.alpha_min, sv.alpha_max};
-    map.outputs[8 + i] = {OutputTarget::kBeta, i, -1.0, 1.0, 0.5 * (sv.beta_min + sv.beta_max),
-                          0.5 * (sv.beta_max - sv.beta_min), sv.beta_min, sv.beta_max};
+  const std::array<Px4OutputSpec, 16> specs = px4Outputs(v);
+  for (std::size_t k = 0; k < specs.size(); ++k) {
+    const Px4OutputSpec& o = specs[k];
+    OutputMap& m = map.outputs[k];
+    m.arm = o.arm;
+    if (o.actuator == Px4Actuator::kRotorPair) {
+      m = {OutputTarget::kRotorPair, o.arm, 0.0, 1.0, o.min, o.max - o.min, v.rotor.speed_min, v.rotor.speed_max};
+    } else if (o.actuator == Px4Actuator::kAlpha) {
+      m = {OutputTarget::kAlpha, o.arm, -1.0, 1.0, 0.5 * (o.min + o.max), 0.5 * (o.max - o.min), v.servo.alpha_min, v.servo.alpha_max};
+    } else if (o.actuator == Px4Actuator::kBeta) {
+      m = {OutputTarget::kBeta, o.arm, -1.0, 1.0, 0.5 * (o.min + o.max), 0.5 * (o.max - o.min), v.servo.beta_min, v.servo.beta_max};
+    }
   }
   return map;
 }

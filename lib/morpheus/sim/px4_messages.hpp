@@ -64,10 +64,11 @@ struct OutputMap {
 struct Px4Mapping {
   std::array<OutputMap, 16> outputs;
 };
-// MorphEUS: outputs 0..3 the rotor pairs of arms 1..4 (both rotors), u in [0, 1] over
-// [speed_min, speed_max]; 4..7 alpha of arms 1..4 and 8..11 beta, u in [-1, 1] over the servo's
-// [min, max]; 12..15 unused.
-Px4Mapping defaultPx4Mapping(const VehicleParams& v);
+// The vehicle's mapping (vehicle file `px4.outputs`, model/vehicle.hpp): a rotor pair's u in [0, 1]
+// over [min, max], a servo's u in [-1, 1] over [min, max]. MorphEUS's default: outputs 0..3 the
+// rotor pairs of arms 1..4 over [speed_min, speed_max], 4..7 alpha and 8..11 beta of arms 1..4
+// over the servo's range, 12..15 unused.
+Px4Mapping px4Mapping(const VehicleParams& v);
 // The command of the controls: each driven actuator from its output, the others (and any output
 // not finite) from `hold`. `clamped`, `invalid`: outputs clamped to their range, not finite.
 ActuatorCommand commandFromControls(const Px4Mapping& map, const std::array<float, 16>& u, const ActuatorCommand& hold,
