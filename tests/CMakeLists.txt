@@ -69,6 +69,7 @@ if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
   morpheus_noalloc_test(morpheus_contact_noalloc_tests test_contact.cpp)
   target_compile_definitions(morpheus_contact_noalloc_tests PRIVATE MORPHEUS_COUNT_ALLOCATIONS)
   morpheus_noalloc_test(morpheus_traj_noalloc_tests test_trajectory_noalloc.cpp)
+  morpheus_noalloc_test(morpheus_px4_noalloc_tests test_px4_noalloc.cpp)
 endif()
 
 # The library's folders are layers: no include reaches up (tests/check_layers.py).
@@ -175,7 +176,7 @@ endif()
 # The MAVLink 2 codec (lib/morpheus/link, docs/px4.md) against node-mavlink (tools/mavlink, npm ci
 # by tools/setup.sh --tests): every message type, both directions, 3000 random messages each.
 add_executable(mavlink_tool link/mavlink_tool.cpp)
-target_compile_options(mavlink_tool PRIVATE ${MORPHEUS_WARNINGS})
+target_compile_options(mavlink_tool PRIVATE ${MORPHEUS_TEST_OPTIONS})
 target_link_libraries(mavlink_tool PRIVATE morpheus)
 add_test(NAME MavlinkCodecNode
          COMMAND ${MORPHEUS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/link/test_codec.mjs --tool $<TARGET_FILE:mavlink_tool>
@@ -185,7 +186,7 @@ set_tests_properties(MavlinkCodecNode PROPERTIES LABELS "node" TIMEOUT 300)
 # The PX4 link (sim/px4_link.hpp, `morpheus-sim px4`; docs/px4.md): parser, frames and units, the
 # closed loop through a socket (tests/link/px4_peer.hpp), timeout, disconnect, real time, CLI.
 add_executable(morpheus_px4_tests test_px4_link.cpp)
-target_compile_options(morpheus_px4_tests PRIVATE ${MORPHEUS_WARNINGS})
+target_compile_options(morpheus_px4_tests PRIVATE ${MORPHEUS_TEST_OPTIONS})
 target_link_libraries(morpheus_px4_tests PRIVATE morpheus GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(morpheus_px4_tests PRIVATE
   MORPHEUS_SIM_EXE="$<TARGET_FILE:morpheus-sim>"
@@ -194,5 +195,5 @@ add_dependencies(morpheus_px4_tests morpheus-sim)
 gtest_discover_tests(morpheus_px4_tests DISCOVERY_TIMEOUT 60)
 # The same test autopilot as a program (tools/px4_throughput.py).
 add_executable(px4_test_autopilot link/px4_test_autopilot.cpp)
-target_compile_options(px4_test_autopilot PRIVATE ${MORPHEUS_WARNINGS})
+target_compile_options(px4_test_autopilot PRIVATE ${MORPHEUS_TEST_OPTIONS})
 target_link_libraries(px4_test_autopilot PRIVATE morpheus)

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -77,6 +78,7 @@ struct PeerScript {
   long answer_limit = -1;      // stop answering after this many answers (-1: never)
   long disconnect_after = -1;  // close the connection after this many answers (-1: never)
   bool inject_junk = false;    // before each 100th answer: garbage, a bad CRC, an unknown id, a MAVLink 1 frame
+  void (*on_answer)(long answers) = nullptr;  // after each answer sent (the allocation test's window)
 };
 
 struct PeerCounts {
@@ -135,6 +137,7 @@ class PeerClient {
     if (script_.inject_junk && counts_.answers % 100 == 0) sendJunk();
     sendMessage(a);
     ++counts_.answers;
+    if (script_.on_answer) script_.on_answer(counts_.answers);
     return true;
   }
 
