@@ -182,7 +182,7 @@ bool Link::receive(int timeout_ms) {
   pollfd p{fd_, POLLIN, 0};
   const int r = ::poll(&p, 1, timeout_ms);
   if (r <= 0) return true;  // nothing (or EINTR: the caller looks at the stop flag)
-  if (parser_.room() == 0) parser_.next(frame_);  // never full: next() compacts
+  if (parser_.room() == 0) return true;  // the caller drains the parser first (next() compacts)
   const ssize_t n = ::recv(fd_, parser_.space(), parser_.room(), 0);
   if (n == 0 || (n < 0 && errno != EINTR && errno != EAGAIN)) return false;
   if (n > 0) parser_.commit(static_cast<std::size_t>(n));
