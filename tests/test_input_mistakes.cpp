@@ -85,7 +85,7 @@ TEST(InputMistakes, CommandLineWordsSayWhatToDo) {
   TempDir tmp;
   CliResult r = runCommand(kSim, {"run", (kSource / "scenarios/hover.yaml").string()}, tmp);
   EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_TRUE(contains(r.output, "'run' is not a command (validate, schema, batch, merge, envelope)")) << r.output;
+  EXPECT_TRUE(contains(r.output, "'run' is not a command (validate, schema, batch, merge, envelope, px4)")) << r.output;
   EXPECT_TRUE(contains(r.output, "morpheus-sim SCENARIO.yaml")) << r.output;
   r = runCommand(kSim, {"schema", "--help"}, tmp);
   EXPECT_EQ(r.code, 0) << r.output;
