@@ -694,7 +694,7 @@ RunResult Run::Impl::finish() {
                                  {"value", outcome.collided ? std::string("collision") : j["status"].get<std::string>()}, {"pass", completed && outcome.collided}});
   }
   if (completed && collision_expected && !outcome.collided) {
-    result.failed_expectations.push_back("status = ok (expected collision: the flight ended without one)");
+    result.failed_expectations.emplace_back("status = ok (expected collision: the flight ended without one)");
     result.exit_code = 1;
   }
   if (completed && result.exit_code == 1) j["status"] = "expectation_failed";
