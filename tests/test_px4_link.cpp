@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -451,6 +452,36 @@ TEST(Px4Link, RealtimeRunsAtTheWallClock) {
   EXPECT_EQ(l["mode"], "realtime");
   EXPECT_GT(l["received"]["HIL_ACTUATOR_CONTROLS"].get<long>(), 0);
   EXPECT_EQ(l["received"]["HIL_ACTUATOR_CONTROLS"].get<long>() + l["missing_answers"].get<long>() >= s.numTicks(), true);
+}
+
+// A stop signal while the link flies: the run ends as any run stopped by a signal (128 + N,
+// outputs flushed), the link's end says so.
+volatile std::sig_atomic_t g_stop = 0;
+void stopAt20(long answers) {
+  if (answers == 20) g_stop = SIGTERM;
+}
+
+TEST(Px4Link, StopSignalEndsTheRunAsAnyRun) {
+  const morpheus::Scenario s = testScenario(1.0);
+  morpheus::RunOptions opt;
+  opt.stop_signal = &g_stop;
+  std::promise<int> port;
+  morpheus::Px4LinkOptions o;
+  o.port = 0;
+  o.on_listening = [&](int p) { port.set_value(p); };
+  morpheus::Px4LinkResult r;
+  std::thread server([&] { r = morpheus::runPx4Link(s, opt, o); });
+  px4_peer::PeerScript script;
+  script.on_answer = stopAt20;
+  px4_peer::PeerClient client(s, script);
+  client.run(port.get_future().get());
+  server.join();
+  EXPECT_EQ(r.exit_code, 128 + SIGTERM);
+  EXPECT_EQ(r.end, morpheus::LinkEnd::kStopped);
+  const nlohmann::json summary = nlohmann::json::parse(r.run.summary);
+  EXPECT_EQ(summary["link"]["end"], "stopped");
+  EXPECT_EQ(summary["stopped_by_signal"], SIGTERM);
+  EXPECT_LE(summary["simulated_time"].get<double>(), 0.021);
 }
 
 // Sensors: HIL_SENSOR whenever the IMU sampled at the tick before, HIL_GPS for each GNSS sample.

@@ -262,6 +262,7 @@ const char* linkEndName(LinkEnd end) {
     case LinkEnd::kNoConnection: return "no_connection";
     case LinkEnd::kTimeout: return "timeout";
     case LinkEnd::kDisconnected: return "disconnected";
+    case LinkEnd::kStopped: return "stopped";
     default: return "run_ended";
   }
 }
@@ -283,7 +284,7 @@ Px4LinkResult runPx4Link(const Scenario& s, const RunOptions& options, const Px4
   Link link(run, o, options, client.fd, o.mapping ? o.mapping(s) : px4Mapping(s.vehicle));
   const LinkEnd end = link.fly();
   result.stats = link.stats();
-  result.end = end == LinkEnd::kRunEnded ? LinkEnd::kCompleted : end;
+  result.end = end != LinkEnd::kRunEnded ? end : stopRequested(options) ? LinkEnd::kStopped : LinkEnd::kCompleted;
   run.addSummarySection("link", statsJson(result.stats, o, result.port, result.end).dump());
   result.run = run.finish();
   result.exit_code = result.run.exit_code;

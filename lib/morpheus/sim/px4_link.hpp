@@ -57,8 +57,9 @@ struct Px4LinkStats {
   mavlink::ParserStats parser;
 };
 
-enum class LinkEnd { kCompleted, kNoConnection, kTimeout, kDisconnected, kRunEnded };
-const char* linkEndName(LinkEnd end);  // "completed", "no_connection", "timeout", "disconnected", "run_ended"
+enum class LinkEnd { kCompleted, kNoConnection, kTimeout, kDisconnected, kStopped, kRunEnded };
+// "completed", "no_connection", "timeout", "disconnected", "stopped" (a stop signal), "run_ended"
+const char* linkEndName(LinkEnd end);
 
 struct Px4LinkResult {
   RunResult run;        // the flight (summary.json with its "link" section)
