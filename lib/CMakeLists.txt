@@ -1,6 +1,8 @@
 add_library(morpheus
   morpheus/io/yaml_reader.cpp
+  morpheus/link/mavlink.cpp
   morpheus/model/vehicle.cpp
+  morpheus/model/vehicle_px4.cpp
   morpheus/model/dynamics.cpp
   morpheus/model/contact.cpp
   morpheus/model/actuator_flow.cpp
@@ -26,6 +28,8 @@ add_library(morpheus
   morpheus/sim/sensors_sim.cpp
   morpheus/sim/simulation.cpp
   morpheus/sim/run.cpp
+  morpheus/sim/px4_messages.cpp
+  morpheus/sim/px4_link.cpp
   morpheus/sim/metrics.cpp
   morpheus/sim/summary_world.cpp
   morpheus/batch/sweep_expand.cpp
