@@ -440,7 +440,9 @@ Vector6 invertedWrench(std::mt19937& rng, double mass) {
 // constraint is violated by the unconstrained solution it is active in the result.
 TEST(AllocationSeam, SideConstraintsExactMinimumNormAndKkt) {
   const Model model{VehicleParams{}};
-  const Allocator alloc(model, AllocatorConfig{});
+  AllocatorConfig config;
+  config.alpha_step_limit = false;  // the side constraints alone (the random wrenches turn arms by more than rate_max dt)
+  const Allocator alloc(model, config);
   const int ends[4] = {+1, -1, +1, -1};
   const ActuatorCommand prev = atEnds(ends);
   const StateVector x = zeroServoState();
@@ -529,11 +531,25 @@ TEST(AllocationSeam, ThreeArmsHaveRankSixAndTransitStarts) {
   EXPECT_EQ(seam.transit_arm, 1);
   EXPECT_EQ(seam.target, -1);
   EXPECT_EQ(seam.phase, SeamState::Phase::kSpinDown);
-  // Arm 2 is out (rotors at speed_min, alpha held while its thrust is up), the other three carry
-  // the wrench less arm 2's measured thrust exactly.
-  res = alloc.allocate(w, x, &res.cmd, &seam);
+  // Arm 2 hands its share over: its weight fades over transit_fade (exact throughout, its thrust
+  // command falling), then it is out (rotors at speed_min, alpha held while its thrust is up) and
+  // the other three carry the wrench less arm 2's measured thrust exactly.
+  const ActuatorCommand first = res.cmd;
+  const double t_full = res.seam.thrust_cmd[1];
+  res = alloc.allocate(w, x, &first, &seam);
+  EXPECT_EQ(res.transit_arm, 1);
+  EXPECT_LT(res.residual, 1e-9);
+  SeamState half = seam;
+  half.phase_ticks = static_cast<long>(0.5 * alloc.config().transit_fade / alloc.config().control_period);
+  const AllocationResult mid = alloc.allocate(w, x, &first, &half);
+  EXPECT_LT(mid.residual, 1e-9);
+  EXPECT_LT(mid.seam.thrust_cmd[1], 0.9 * t_full);
+  EXPECT_GT(mid.seam.thrust_cmd[1], 0.0);
+  SeamState out = seam;
+  out.phase_ticks = static_cast<long>(alloc.config().transit_fade / alloc.config().control_period) + 1;
+  res = alloc.allocate(w, x, &first, &out);
   EXPECT_EQ(res.transit_arm, 1);
   EXPECT_EQ(res.cmd.omega[2], model.params.rotor.speed_min);
-  EXPECT_EQ(res.cmd.alpha[1], prev.alpha[1]);
+  EXPECT_EQ(res.cmd.alpha[1], first.alpha[1]);
   EXPECT_LT(res.residual, 1e-9);
 }

@@ -125,6 +125,7 @@ TEST(InvertedHover, HoldsWithDefaultActuators) {
   }
   Scenario old = invertedHover(Eigen::Vector3d(e0, 0, 0), 0.0, 3.0);
   old.allocator.seam_guard = false;
+  old.allocator.alpha_step_limit = false;  // the nearest-solution IK as it was
   const SeamRun r = run(old);
   EXPECT_GT(r.max_ep, 1.0);                      // the defect: tens of metres
   EXPECT_GT(r.max_alpha_step, 2 * M_PI - 0.1);  // alpha_cmd jumps from -pi to +pi in one tick
@@ -179,6 +180,7 @@ TEST(InvertedHover, SlowRollThrough180AndBack) {
   EXPECT_EQ(r.transits, 0);
   Scenario old = slowRoll(M_PI, 4.0, 2.0);
   old.allocator.seam_guard = false;
+  old.allocator.alpha_step_limit = false;
   const SeamRun o = run(old);
   std::printf("slow roll without the seam guard: max |e_p| %.4f m, max alpha step %.3f rad, span %.3f rad\n", o.max_ep,
               o.max_alpha_step, o.max_alpha_span);
@@ -273,8 +275,10 @@ TEST(InvertedHover, TransitCrossesTheSeamWithTheThrustOff) {
   for (long k = 0; k < s.numTicks(); ++k) {
     ASSERT_TRUE(sim.prepareTick());
     const int j = sim.allocation().transit_arm;
-    // In kSpinUp the arm is back at its end and spinning up: its alpha follows its share again.
-    if (j >= 0 && sim.seam().phase != SeamState::Phase::kSpinUp) {
+    // Out of the allocation (kRamp, kSettle) the arm turns; in kSpinDown and kSpinUp its share
+    // fades out and in, and its alpha follows that share within the servo's rate.
+    const SeamState::Phase ph = sim.seam().phase;
+    if (j >= 0 && (ph == SeamState::Phase::kRamp || ph == SeamState::Phase::kSettle)) {
       ++transit_ticks;
       const StateVector& x = sim.state();
       const double w1 = x[idx::kOmega + 2 * j], w2 = x[idx::kOmega + 2 * j + 1];

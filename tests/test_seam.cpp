@@ -44,12 +44,48 @@ struct Flight {
   double max_ep = 0.0, final_ep = 0.0, max_psi = 0.0;
   double max_alpha_step = 0.0;  // rad per tick, after the first tick
   double max_residual = 0.0;
+  double max_df = 0.0;          // N, |f_B(actuators' state) - f_B commanded| (the force residual)
+  double max_excess = -INFINITY;  // m, max over ticks of |e_p| - z (ErrorBound): <= 0 when explained
   long transits = 0, abandoned = 0;
+};
+
+// The body force the actuators' state gives: sum_i c_t (W_i1^2 + W_i2^2) u(alpha_i, beta_i).
+Eigen::Vector3d actualForce_B(const Scenario& s, const StateVector& x) {
+  const double ct = s.vehicle.rotor.thrust_coefficient;
+  Eigen::Vector3d f = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 4; ++i) {
+    const double w1 = x[idx::kOmega + 2 * i], w2 = x[idx::kOmega + 2 * i + 1];
+    f += ct * (w1 * w1 + w2 * w2) * thrustDirection(x[idx::kAlpha + i], x[idx::kBeta + i]);
+  }
+  return f;
+}
+
+// The position error explained by the force residual. The translation law leaves
+//   m e_p'' + k_v e_p' + k_p e_p = R df_B   (df_B: the body force the actuators' state gives less
+// the commanded one; exactly, since the law uses the measured R and nothing else is unmodelled),
+// so from e_p = e_p' = 0, e_p = h * (R df_B) with h = exp(-a t) sin(w_d t) / (m w_d), a = zeta w_n.
+// With |h(t)| <= exp(-a t) / (m w_d) (triangle inequality on the vector convolution, isotropic
+// gains): |e_p(t)| <= z(t), z' = -a z + |df_B| / (m w_d), z(0) = 0 (zeta < 1). Integrated per tick
+// exactly for |df| held over the tick.
+struct ErrorBound {
+  double a = 0.0, gain = 0.0, decay = 1.0;
+  double z = 0.0;
+  explicit ErrorBound(const Scenario& s) {
+    const double m = s.vehicle.mass, kp = s.gains.kp.x(), kv = s.gains.kv.x();
+    const double wn = std::sqrt(kp / m), zeta = kv / (2.0 * std::sqrt(kp * m));
+    a = zeta * wn;
+    const double wd = wn * std::sqrt(std::max(1e-12, 1.0 - zeta * zeta));
+    const double dt = 1.0 / s.control_rate;
+    decay = std::exp(-a * dt);
+    gain = (1.0 - decay) / (a * m * wd);
+  }
+  void step(double df) { z = z * decay + gain * df; }
 };
 
 Flight fly(const Scenario& s) {
   Simulation sim(s);
   Flight r;
+  ErrorBound bound(s);
   ActuatorCommand prev;
   for (long k = 0;; ++k) {
     if (!sim.prepareTick()) {
@@ -62,6 +98,10 @@ Flight fly(const Scenario& s) {
     r.max_ep = std::max(r.max_ep, sim.errors().e_p.norm());
     r.max_psi = std::max(r.max_psi, sim.errors().psi);
     r.max_residual = std::max(r.max_residual, sim.allocation().residual);
+    const double df = (actualForce_B(s, sim.state()) - sim.wrenchCommand().f_B).norm();
+    r.max_df = std::max(r.max_df, df);
+    r.max_excess = std::max(r.max_excess, sim.errors().e_p.norm() - bound.z);
+    bound.step(df);
     if (k == s.numTicks()) break;
     if (!sim.integrateTick()) {
       r.ok = false;
@@ -76,66 +116,65 @@ Flight fly(const Scenario& s) {
 
 void report(const char* name, const Flight& f) {
   std::printf("%-28s max |e_p| %.4f m, final %.2e m, max Psi %.2e, max alpha step %.2e rad, max residual %.3f, "
-              "transits %ld, abandoned %ld\n",
-              name, f.max_ep, f.final_ep, f.max_psi, f.max_alpha_step, f.max_residual, f.transits, f.abandoned);
+              "max |df| %.3f N, max |e_p| - bound %.2e m, transits %ld, abandoned %ld\n",
+              name, f.max_ep, f.final_ep, f.max_psi, f.max_alpha_step, f.max_residual, f.max_df, f.max_excess,
+              f.transits, f.abandoned);
+}
+
+// What every rotation asserts: no alpha command step beyond the servo's rate_max dt, no transit
+// abandoned, and the position error within the bound the force residual gives through the error
+// dynamics (ErrorBound; 0.1 mm for the zero-order hold of the 1 kHz command).
+void expectHonest(const Scenario& s, const Flight& f, const char* name) {
+  EXPECT_LE(f.max_alpha_step, s.vehicle.servo.rate_max / s.control_rate * (1.0 + 1e-9)) << name;
+  EXPECT_EQ(f.abandoned, 0) << name;
+  EXPECT_LE(f.max_excess, 1e-4) << name;
 }
 
 }  // namespace
 
 // Constant-rate rotations, 20 s, default actuators. About yaw the thrust stays along +z_B and
 // about roll the directions cross the seam through gimbal lock (where alpha walks freely): no
-// transit, and the error is the servo lag's second-order remainder after the lead. About pitch
-// and oblique axes every arm crosses once per revolution: with the look-ahead the transits start
-// before the crossing and the wrench stays exact (residual 1e-9 here); the position error that
-// remains comes from the arm opposite the one in transit, whose small lateral share swings its
-// direction faster than its servo follows. Asserted: no transit abandoned, a fivefold gain over
-// the crowding rule alone (look-ahead off: the behaviour before it, 0.83 m measured about
-// pitch) and a regression bound of 0.10 m (docs/control.md, "Planning across the seam", gives
-// the figures; the 5 cm goal is not reached).
+// transit. About pitch and oblique axes every arm crosses once per revolution: the look-ahead
+// starts each transit one fade-out plus one full ramp before the crossing; the arm's share fades
+// to the others, which follow within their servo rate (the rate-limited allocation). Asserted:
+// expectHonest (rate limit, no abandoned transit, the error explained by the force residual)
+// and the 5 cm goal, which [-0.6 0.8 0.3] misses (0.085 m: asserted at the 10 cm of 1 rad/s;
+// docs/control.md, "Planning across the seam").
 TEST(ContinuousRotation, HalfRadianPerSecondAboutEveryAxis) {
   struct Case {
     const char* name;
     Eigen::Vector3d axis;
     bool crosses;  // the directions cross the seam away from lock: transits
+    double goal;   // m
   };
-  const Case cases[] = {{"pitch 0.5 rad/s", {0, 1, 0}, true},
-                        {"roll 0.5 rad/s", {1, 0, 0}, false},
-                        {"yaw 0.5 rad/s", {0, 0, 1}, false},
-                        {"oblique [0.6 0.8 0] 0.5", {0.6, 0.8, 0}, true},
-                        {"oblique [-0.6 0.8 0.3] 0.5", {-0.6, 0.8, 0.3}, true}};
+  const Case cases[] = {{"pitch 0.5 rad/s", {0, 1, 0}, true, 0.05},
+                        {"roll 0.5 rad/s", {1, 0, 0}, false, 0.05},
+                        {"yaw 0.5 rad/s", {0, 0, 1}, false, 0.05},
+                        {"oblique [0.6 0.8 0] 0.5", {0.6, 0.8, 0}, true, 0.05},
+                        {"oblique [-0.6 0.8 0.3] 0.5", {-0.6, 0.8, 0.3}, true, 0.10}};
   for (const Case& c : cases) {
-    const Flight f = fly(constantRate(0.5 * c.axis.normalized()));
+    const Scenario s = constantRate(0.5 * c.axis.normalized());
+    const Flight f = fly(s);
     report(c.name, f);
     ASSERT_TRUE(f.ok) << c.name;
-    EXPECT_LE(f.max_ep, c.crosses ? 0.10 : 0.05) << c.name;
-    EXPECT_EQ(f.abandoned, 0) << c.name;
+    expectHonest(s, f, c.name);
+    EXPECT_LE(f.max_ep, c.goal) << c.name;
     EXPECT_EQ(f.transits > 0, c.crosses) << c.name;
-    if (!c.crosses) continue;
-    EXPECT_LE(f.max_residual, 1e-9) << c.name;
-    Scenario old = constantRate(0.5 * c.axis.normalized());
-    old.allocator.lookahead_min_rate = 1e9;  // the look-ahead off: transits by crowding only
-    const Flight o = fly(old);
-    report("  look-ahead off", o);
-    EXPECT_GT(o.max_ep, 5.0 * f.max_ep) << c.name;
   }
 }
 
-// 1 rad/s about pitch, roll, yaw and an oblique axis, 20 s: three transits per revolution and a
-// half at most can overlap no two (0.8 s each, 6.3 s per revolution). Asserted: no transit
-// abandoned, the 10 cm goal about pitch, roll and yaw, and a regression bound of 0.5 m about the
-// oblique axis (0.33 m measured: the goal is not met there).
+// 1 rad/s about pitch, roll, yaw and an oblique axis, 20 s: the 10 cm goal everywhere.
 TEST(ContinuousRotation, OneRadianPerSecond) {
   const Eigen::Vector3d axes[] = {{0, 1, 0}, {1, 0, 0}, {0, 0, 1}, {0.6, 0.8, 0}};
-  const double bound[] = {0.10, 0.10, 0.10, 0.5};
-  for (int n = 0; n < 4; ++n) {
-    const Eigen::Vector3d& a = axes[n];
-    const Flight f = fly(constantRate(a.normalized()));
+  for (const Eigen::Vector3d& a : axes) {
+    const Scenario s = constantRate(a.normalized());
+    const Flight f = fly(s);
     char name[64];
     std::snprintf(name, sizeof name, "[%.1f %.1f %.1f] 1 rad/s", a.x(), a.y(), a.z());
     report(name, f);
     ASSERT_TRUE(f.ok) << name;
-    EXPECT_LE(f.max_ep, bound[n]) << name;
-    EXPECT_EQ(f.abandoned, 0) << name;
+    expectHonest(s, f, name);
+    EXPECT_LE(f.max_ep, 0.10) << name;
   }
 }
 
@@ -152,10 +191,12 @@ TEST(ContinuousRotation, PitchingBackFromUpsideDown) {
     s.trajectory.poses = {{0.0, p, rpy(0, sign * (M_PI - 1e-6), 0)}, {2.0, p, rpy(0, sign * (M_PI - 1e-6), 0)},
                           {6.0, p, rpy(0, 0, 0)}};
     const Flight f = fly(s);
-    report(sign > 0 ? "pitch back from +pi" : "pitch back from -pi", f);
+    const char* name = sign > 0 ? "pitch back from +pi" : "pitch back from -pi";
+    report(name, f);
     ASSERT_TRUE(f.ok);
-    EXPECT_EQ(f.abandoned, 0);
-    EXPECT_LE(f.max_ep, 0.2);  // 0.73 m before the look-ahead; the 5 cm goal is not met (0.14 m)
+    expectHonest(s, f, name);
+    EXPECT_LE(f.max_ep, 0.05);  // the goal (0.73 m before the look-ahead)
     EXPECT_LE(f.final_ep, 1e-2);
   }
 }
+

@@ -201,13 +201,15 @@ void Allocator::seamSides(const Vector12& t0, const double* a_ref, int excluded,
   }
 }
 
-// The weighted minimum-norm map on a subspace: arm i's block of t is confined to the plane
-// n . t_i = 0 for the constraints in `mask`, and the excluded arm to 0. With D = W^-1/2 and
-// P the projection that removes c = D n from each constrained block, t = D P y and
+// The weighted minimum-norm map on a subspace: arm i's block of t is confined to the planes
+// n . t_i = 0 of the constraints in `mask`, and the excluded arm to 0. With D = W^-1/2 and P_i
+// the projection that removes the span of the D n of arm i's active constraints (orthonormalised
+// in turn: an arm can have two, its rate-limit plane and the positivity of its in-plane part),
+// t = D P y and
 //   t = Q M^T (M Q M^T)^-1 w,   Q = D P D
 // (the pseudo-inverse of M Q M^T when the constraints leave it singular: least squares).
-bool Allocator::subspaceMap(const Vector12& winv, const int* arm, const Eigen::Vector3d* n, int k, int mask,
-                            int excluded, bool pseudo_inverse, Matrix12x6* H, const Vector6* w, Vector12* t) const {
+bool Allocator::subspaceMap(const Vector12& winv, const ArmConstraint* con, int k, int mask, int excluded,
+                            bool pseudo_inverse, Matrix12x6* H, const Vector6* w, Vector12* t) const {
   using Matrix6 = Eigen::Matrix<double, 6, 6>;
   Matrix12x6 G;
   Matrix6 A = Matrix6::Zero();
@@ -216,10 +218,19 @@ bool Allocator::subspaceMap(const Vector12& winv, const int* arm, const Eigen::V
     if (i != excluded) {
       const Eigen::Vector3d d = winv.segment<3>(3 * i).cwiseSqrt();
       Q = winv.segment<3>(3 * i).asDiagonal();
+      Eigen::Vector3d e[3];
+      int ne = 0;
       for (int c = 0; c < k; ++c) {
-        if (arm[c] != i || !((mask >> c) & 1)) continue;
-        const Eigen::Vector3d dc = d.cwiseProduct(d.cwiseProduct(n[c]));  // D (D n)
-        Q -= dc * dc.transpose() / d.cwiseProduct(n[c]).squaredNorm();
+        if (con[c].arm != i || !((mask >> c) & 1)) continue;
+        Eigen::Vector3d v = d.cwiseProduct(con[c].n);  // D n, orthogonalised against the earlier ones
+        for (int b = 0; b < ne; ++b) v -= e[b].dot(v) * e[b];
+        const double nv = v.norm();
+        if (nv <= 1e-12 * d.cwiseProduct(con[c].n).norm() || ne == 3) continue;
+        e[ne++] = v / nv;
+      }
+      for (int b = 0; b < ne; ++b) {
+        const Eigen::Vector3d dc = d.cwiseProduct(e[b]);  // D e
+        Q -= dc * dc.transpose();
       }
     }
     const Eigen::Matrix<double, 6, 3> Mi = M_.block<6, 3>(0, 3 * i);
@@ -245,34 +256,38 @@ struct Allocator::Constrained {
   bool active = false;                // a side constraint is active
 };
 
-// min t' W t subject to M t = w and n_i . t_i >= 0 for the held arms (at most 4 half spaces):
-// each active set's equality problem is solved and the cheapest primal-feasible one kept, which
-// for this convex problem is the optimum. None feasible: every constraint active, least squares.
-bool Allocator::solveConstrained(const Vector6& w, const Vector12& winv, const int* side, int excluded,
-                                 Constrained& out) const {
-  int arm[4];
-  Eigen::Vector3d n[4];
-  int k = 0;
-  for (int i = 0; i < 4; ++i) {
-    if (side[i] == 0 || i == excluded) continue;
-    arm[k] = i;
-    n[k++] = sideNormal(side[i]);
+// min t' W t subject to M t = w, n_c . t_i = 0 for the equality constraints and n_c . t_i >= 0
+// for the inequalities (at most 4 half spaces): each active set's equality problem is solved and
+// the cheapest primal-feasible one kept, which for this convex problem is the optimum. None
+// feasible: every constraint active, least squares.
+bool Allocator::solveConstrained(const Vector6& w, const Vector12& winv, const ArmConstraint* con, int k,
+                                 int excluded, Constrained& out) const {
+  int eq_mask = 0, ineq[8], ni = 0;
+  for (int c = 0; c < k; ++c) {
+    if (con[c].equality) {
+      eq_mask |= 1 << c;
+    } else {
+      ineq[ni++] = c;
+    }
   }
   const double tol_w = 1e-9 * (1.0 + w.norm());
   double best = INFINITY;
   int best_mask = -1, n_feasible = 0;
   int feasible_masks[16];
-  for (int mask = 0; mask < (1 << k); ++mask) {
+  for (int sub = 0; sub < (1 << ni); ++sub) {
+    int mask = eq_mask;
+    for (int j = 0; j < ni; ++j) mask |= ((sub >> j) & 1) << ineq[j];
     // A superset of a feasible active set is never cheaper (a more constrained equality problem).
     bool superset = false;
     for (int f = 0; f < n_feasible; ++f) superset = superset || (mask & feasible_masks[f]) == feasible_masks[f];
     Vector12 t;
-    if (superset || !subspaceMap(winv, arm, n, k, mask, excluded, false, nullptr, &w, &t)) continue;
+    if (superset || !subspaceMap(winv, con, k, mask, excluded, false, nullptr, &w, &t)) continue;
     if (!t.allFinite() || (M_ * t - w).norm() > tol_w) continue;
     bool feasible = true;
-    for (int c = 0; c < k; ++c) {
-      const Eigen::Vector3d ti = t.segment<3>(3 * arm[c]);
-      const double nt = n[c].dot(ti);
+    for (int j = 0; j < ni; ++j) {
+      const int c = ineq[j];
+      const Eigen::Vector3d ti = t.segment<3>(3 * con[c].arm);
+      const double nt = con[c].n.dot(ti);
       feasible = feasible && (((mask >> c) & 1) ? std::abs(nt) <= 1e-9 * ti.norm() : nt >= -1e-12 * ti.norm());
     }
     if (!feasible) continue;
@@ -287,14 +302,27 @@ bool Allocator::solveConstrained(const Vector6& w, const Vector12& winv, const i
     }
   }
   if (best_mask >= 0) {  // the map of the active set found, for the saturation step
-    subspaceMap(winv, arm, n, k, best_mask, excluded, false, &out.H, nullptr, nullptr);
+    subspaceMap(winv, con, k, best_mask, excluded, false, &out.H, nullptr, nullptr);
     return true;
   }
-  subspaceMap(winv, arm, n, k, (1 << k) - 1, excluded, true, &out.H, nullptr, nullptr);
+  // None feasible: least squares on the equalities (the rate-limit planes) and the seam sides.
+  int fallback = eq_mask;
+  for (int j = 0; j < ni; ++j) {
+    const int c = ineq[j];
+    const bool plane_arm = [&] {
+      for (int e = 0; e < k; ++e) {
+        if (con[e].equality && con[e].arm == con[c].arm) return true;
+      }
+      return false;
+    }();
+    if (!plane_arm) fallback |= 1 << c;
+  }
+  subspaceMap(winv, con, k, fallback, excluded, true, &out.H, nullptr, nullptr);
   out.t = out.H * w;
   out.active = k > 0;
   return false;
 }
+
 void Allocator::transitCommand(const ActuatorCommand& previous, const SeamState& seam, AllocationResult& res) const {
   const int j = seam.transit_arm;
   const ServoParams& sv = model_.params.servo;
@@ -312,8 +340,16 @@ void Allocator::transitCommand(const ActuatorCommand& previous, const SeamState&
 double Allocator::seamLookahead() const {
   if (config_.seam_lookahead > 0.0) return config_.seam_lookahead;
   const ServoParams& sv = model_.params.servo;
-  return seamPhaseBudget(SeamState::Phase::kSpinDown, model_) + (sv.alpha_max - sv.alpha_min) / sv.rate_max +
-         seamPhaseBudget(SeamState::Phase::kSettle, model_) + 0.1;
+  // The fade-out and the full ramp: an arm started this long before its direction reaches its end
+  // is at the other end by then (docs/control.md, "Planning across the seam").
+  return config_.transit_fade + (sv.alpha_max - sv.alpha_min) / sv.rate_max;
+}
+
+double Allocator::transitFade(const SeamState& seam) const {
+  const double p = config_.transit_fade > 0.0
+                       ? static_cast<double>(seam.phase_ticks) * config_.control_period / config_.transit_fade
+                       : 1.0;
+  return seam.phase == SeamState::Phase::kSpinUp ? smoothstep(p) : 1.0 - smoothstep(p);
 }
 
 // Arm i's desired direction d (the unconstrained t0_i) turns as d' = d x w; its alpha rate is
@@ -340,26 +376,25 @@ void Allocator::lookAhead(const Vector12& t0, const double* a_ref, const double*
 }
 
 // Lead of the servo commands: a first-order servo (time constant T_s) lags a ramp by T_s a'.
-// The commanded direction u turns as u' = u x w; a' as above, and for beta = atan2(-u_y, c),
-// c = sin(a) u_x + cos(a) u_z (= cos beta): b' = -u_y' c + u_y c' (|u| = 1, c' = sin(a) u_x' +
-// cos(a) u_z', the a' term vanishes on u). Near lock the alpha lead fades with the blend
-// weight (1 - s_i); a' is capped at rate_max.
-void Allocator::servoLead(const Eigen::Vector3d& u, const Eigen::Vector3d& w, double blend, double& alpha,
-                          double& beta) const {
+// The commanded direction u = u(alpha, beta) turns as u' = u x w; a' as above, and for
+// beta = atan2(-u_y, c), c = sin(a) u_x + cos(a) u_z (= cos beta): b' = -u_y' c + u_y c' (|u| = 1,
+// c' = sin(a) u_x' + cos(a) u_z', the a' term vanishes on u). The leads are T_s a' and T_s b';
+// near lock the alpha lead fades with the blend weight (1 - s_i); a' and b' are capped at rate_max.
+void Allocator::servoLead(const Eigen::Vector3d& u, const Eigen::Vector3d& w, double blend, double alpha,
+                          double& lead_a, double& lead_b) const {
   const ServoParams& sv = model_.params.servo;
   const double tau = sv.response == ServoResponse::kFirstOrder ? sv.time_constant : 2.0 * sv.damping / sv.natural_frequency;
   const Eigen::Vector3d du = u.cross(w);
   const double r2 = u.x() * u.x() + u.z() * u.z();
+  lead_a = 0.0;
   if (r2 > 1e-6) {
-    double da = (u.z() * du.x() - u.x() * du.z()) / r2;
-    da = std::min(std::max(da, -sv.rate_max), sv.rate_max) * (1.0 - blend);
-    alpha = std::min(std::max(alpha + tau * da, sv.alpha_min), sv.alpha_max);
+    const double da = (u.z() * du.x() - u.x() * du.z()) / r2;
+    lead_a = tau * std::min(std::max(da, -sv.rate_max), sv.rate_max) * (1.0 - blend);
   }
   const double sa = std::sin(alpha), ca = std::cos(alpha);
   const double c = sa * u.x() + ca * u.z(), dc = sa * du.x() + ca * du.z();
-  double db = -du.y() * c + u.y() * dc;
-  db = std::min(std::max(db, -sv.rate_max), sv.rate_max);
-  beta = std::min(std::max(beta + tau * db, sv.beta_min), sv.beta_max);
+  const double db = -du.y() * c + u.y() * dc;
+  lead_b = tau * std::min(std::max(db, -sv.rate_max), sv.rate_max);
 }
 
 Vector12 Allocator::saturate(const Vector6& w_d, const Vector12& t0, const Matrix12x6* H, const Matrix12x6* WMt,
@@ -402,15 +437,14 @@ Vector12 Allocator::saturate(const Vector6& w_d, const Vector12& t0, const Matri
   return sc * a + b;
 }
 
-// An alpha command more than the servo's rate_max dt from the last one (an arm whose thrust is
-// small, so that its direction swings: the arm opposite the one in transit carries almost
-// nothing) is limited to that step; beta then points the thrust best for that alpha and the
-// thrust is its projection T = max(0, t . u), the least |T u - t| (the residual shows the rest).
-void Allocator::rateLimit(const Eigen::Vector3d& t, double a_ref, double step, double& alpha, double& beta,
-                          double& omega, Eigen::Vector3d& u) const {
+// The command of an arm whose alpha is held at a_lim (its rate limit): t lies in the plane of
+// a_lim (the constrained solve put it there), beta points it, T = max(0, t . u) (= |t| in the
+// plane with a non-negative in-plane part).
+void Allocator::heldArm(const Eigen::Vector3d& t, double a_lim, double& alpha, double& beta, double& omega,
+                        Eigen::Vector3d& u) const {
   const ServoParams& sv = model_.params.servo;
   const RotorParams& ro = model_.params.rotor;
-  alpha = a_ref + std::min(std::max(alpha - a_ref, -step), step);
+  alpha = a_lim;
   beta = std::atan2(-t.y(), std::sin(alpha) * t.x() + std::cos(alpha) * t.z());
   beta = std::min(std::max(beta, sv.beta_min), sv.beta_max);
   u = thrustDirection(alpha, beta);
@@ -418,38 +452,65 @@ void Allocator::rateLimit(const Eigen::Vector3d& t, double a_ref, double step, d
   omega = std::min(std::max(omega, ro.speed_min), ro.speed_max);
 }
 
+// The constraints of one pass: an arm held at a_lim by its rate limit gets its plane
+// (cos a, 0, -sin a) . t = 0 and a non-negative in-plane part (sin a, 0, cos a) . t >= 0 (which
+// implies its seam side, a_lim being in range); another arm held at an end its side.
+int Allocator::armConstraints(const int* side, const bool* limited, const double* a_lim, int excluded,
+                              ArmConstraint* con) const {
+  int k = 0;
+  for (int i = 0; i < 4; ++i) {
+    if (i == excluded) continue;
+    if (limited[i]) {
+      const double sa = std::sin(a_lim[i]), ca = std::cos(a_lim[i]);
+      con[k++] = {i, Eigen::Vector3d(ca, 0.0, -sa), true};
+      con[k++] = {i, Eigen::Vector3d(sa, 0.0, ca), false};
+    } else if (side[i] != 0) {
+      con[k++] = {i, sideNormal(side[i]), false};
+    }
+  }
+  return k;
+}
+
 struct Allocator::Arms {
   Eigen::Vector3d u[4];  // the IK's thrust directions (before the servo lead)
 };
 
+// Gimbal-lock blend weights s_i from the unconstrained solution t0 (allocation.hpp); true when any
+// is positive.
+bool Allocator::blendWeights(const Vector12& t0, double* s, AllocationResult& res) const {
+  bool weighted = false;
+  for (int i = 0; i < 4; ++i) {
+    s[i] = 0.0;
+    if (!config_.gimbal_lock_hybrid) continue;
+    const Eigen::Vector3d ti = t0.segment<3>(3 * i);
+    const double n = ti.norm();
+    if (n < 1e-9) continue;
+    const double b = std::asin(std::min(1.0, std::abs(ti.y()) / n));
+    s[i] = smoothstep((b - config_.blend_start) / (config_.blend_full - config_.blend_start));
+    weighted = weighted || s[i] > 0.0;
+    res.lock_blend = std::max(res.lock_blend, s[i]);
+    res.arm_blend[i] = s[i];
+  }
+  return weighted;
+}
+
 // Steps 1-5 of the allocation (allocation.hpp) for the arms other than `excluded`: the wrench w,
-// the gimbal-lock weights, the seam's side constraints, saturation, the IK (and the servo lead).
-void Allocator::solveArms(const Vector6& w, const double* a_ref, const double* b_ref, int excluded,
-                          const Eigen::Vector3d* rate_B, bool guard, double step, AllocationResult& res,
+// the gimbal-lock weights, the seam's side constraints, the rate limit, saturation, the IK (and
+// the servo lead).
+void Allocator::solveArms(const Vector6& w, const double* a_ref, const double* b_ref, int excluded, int faded,
+                          double fade, const Eigen::Vector3d* rate_B, bool guard, double step, AllocationResult& res,
                           Arms& arms) const {
   // 1. Minimum-norm thrust vectors.
   Vector12 t0 = (config_.use_closed_form && closed_form_exact_) ? closedFormAllocation(lx_, ly_, w) : Vector12(N_ * w);
-  // 2. Gimbal-lock blend weights from the unconstrained solution.
-  double s[4] = {0, 0, 0, 0};
-  bool weighted = false;
-  if (config_.gimbal_lock_hybrid) {
-    for (int i = 0; i < 4; ++i) {
-      const Eigen::Vector3d ti = t0.segment<3>(3 * i);
-      const double n = ti.norm();
-      if (n < 1e-9) continue;
-      const double b = std::asin(std::min(1.0, std::abs(ti.y()) / n));
-      s[i] = smoothstep((b - config_.blend_start) / (config_.blend_full - config_.blend_start));
-      weighted = weighted || s[i] > 0.0;
-      res.lock_blend = std::max(res.lock_blend, s[i]);
-      res.arm_blend[i] = s[i];
-    }
-  }
-  // Weighted minimum norm: t = W^-1 M^T (M W^-1 M^T)^-1 w, applied by solves with one LDLT
-  // factorisation rather than by forming the 12 x 6 matrix. Each locked arm's x component is
-  // penalised: yaw then comes from differential thrust along y_B; a force along x_B, which has
-  // no alternative, is still allocated.
+  // 2. Gimbal-lock blend weights; weighted minimum norm t = W^-1 M^T (M W^-1 M^T)^-1 w, applied
+  // by solves with one LDLT factorisation. Each locked arm's x component is penalised: yaw then
+  // comes from differential thrust along y_B; a force along x_B, which has no alternative, is
+  // still allocated.
+  double s[4];
+  const bool weighted = blendWeights(t0, s, res) || faded >= 0;
   Vector12 winv = Vector12::Ones();
   for (int i = 0; i < 4; ++i) winv[3 * i] = 1.0 / (1.0 + config_.lock_penalty * s[i]);
+  if (faded >= 0) winv.segment<3>(3 * faded) *= fade;  // the fading arm's share: 0 at fade = 0
   Matrix12x6 WMt;
   Eigen::LDLT<Eigen::Matrix<double, 6, 6>> A_ldlt;
   if (weighted) {
@@ -464,39 +525,70 @@ void Allocator::solveArms(const Vector6& w, const double* a_ref, const double* b
   seamSides(t0, a_ref, excluded, res.side, pick, rep.at_end);
   for (int i = 0; i < 4; ++i) rep.side[i] = res.side[i];
   if (guard && rate_B) lookAhead(t0, a_ref, s, excluded, *rate_B, rep);
-  bool constrain = excluded >= 0;
+  bool side_violated = false;
   for (int i = 0; i < 4; ++i) {
-    constrain = constrain || (res.side[i] != 0 && sideNormal(res.side[i]).dot(t0.segment<3>(3 * i)) < 0.0);
+    side_violated = side_violated || (res.side[i] != 0 && sideNormal(res.side[i]).dot(t0.segment<3>(3 * i)) < 0.0);
   }
-  Constrained con;
-  if (constrain) {
-    solveConstrained(w, winv, res.side, excluded, con);
-    t0 = con.t;
-    res.seam_constrained = con.active;
-  }
-  // 4. Saturation.
-  const Vector12 t = saturate(w, t0, constrain ? &con.H : nullptr, weighted ? &WMt : nullptr, &A_ldlt, res);
-  res.t_B = t;
-  // 5. Per-arm IK (and the servo lead).
+  // 4-6. Constrained solve, saturation, IK and servo lead, repeated while an arm's alpha command
+  // would step more than the servo's rate_max dt: that arm's command is a_ref +- step, its thrust
+  // is held in the plane of the angle the servo is expected at (the command less its lead) and
+  // the others carry the rest, exactly where the constraints leave rank 6 (docs/control.md,
+  // "Rate-limited allocation"). Each pass holds at least one more arm: at most 5.
   const bool lead = config_.servo_lead && rate_B && !model_.ideal_actuators && rate_B->squaredNorm() > 0.0;
-  for (int i = 0; i < 4; ++i) {
-    if (i == excluded) continue;
-    double al = 0, be = 0, om = 0;
-    const Eigen::Vector3d ti = t.segment<3>(3 * i);
-    inverseKinematics(ti, a_ref[i], b_ref[i], s[i], al, be, om, &arms.u[i], pick[i]);
-    if (std::abs(al - a_ref[i]) > step) rateLimit(ti, a_ref[i], step, al, be, om, arms.u[i]);
-    if (lead && ti.squaredNorm() > 1e-18) {
-      servoLead(arms.u[i], *rate_B, s[i], al, be);
-      if (s[i] > 0.0) {  // near lock the IK's step limit rate_max dt / s_i holds for the led command too
-        const double lim = model_.params.servo.rate_max * config_.control_period / s[i];
-        al = a_ref[i] + std::min(std::max(al - a_ref[i], -lim), lim);
-      }
+  const ServoParams& sv = model_.params.servo;
+  bool limited[4] = {false, false, false, false};
+  double a_lim[4] = {0, 0, 0, 0}, a_cmd[4] = {0, 0, 0, 0};
+  bool any_limited = false;
+  Vector12 t;
+  for (int pass = 0; pass < 5; ++pass) {
+    Vector12 tc = t0;
+    Constrained con;
+    const bool constrain = excluded >= 0 || side_violated || any_limited;
+    if (constrain) {
+      ArmConstraint cons[8];
+      const int k = armConstraints(res.side, limited, a_lim, excluded, cons);
+      solveConstrained(w, winv, cons, k, excluded, con);
+      tc = con.t;
+      res.seam_constrained = con.active;
     }
-    res.cmd.alpha[i] = al;
-    res.cmd.beta[i] = be;
-    res.cmd.omega[2 * i] = om;
-    res.cmd.omega[2 * i + 1] = om;
+    res.saturated = false;
+    res.force_scale = 1.0;
+    t = saturate(w, tc, constrain ? &con.H : nullptr, weighted ? &WMt : nullptr, &A_ldlt, res);
+    bool again = false;
+    for (int i = 0; i < 4; ++i) {
+      if (i == excluded) continue;
+      double al = 0, be = 0, om = 0, la = 0, lb = 0;
+      const Eigen::Vector3d ti = t.segment<3>(3 * i);
+      const bool led = lead && ti.squaredNorm() > 1e-18;
+      if (limited[i]) {
+        heldArm(ti, a_lim[i], al, be, om, arms.u[i]);
+        if (led) servoLead(arms.u[i], *rate_B, 1.0, al, la, lb);
+        al = a_cmd[i];
+      } else {
+        inverseKinematics(ti, a_ref[i], b_ref[i], s[i], al, be, om, &arms.u[i], pick[i]);
+        if (led) servoLead(arms.u[i], *rate_B, s[i], al, la, lb);
+        double cmd = al + la;
+        // Near lock the IK's step limit rate_max dt / s_i holds for the led command too.
+        if (s[i] > 0.0) {
+          const double lim = sv.rate_max * config_.control_period / s[i];
+          cmd = a_ref[i] + std::min(std::max(cmd - a_ref[i], -lim), lim);
+        }
+        if (std::abs(cmd - a_ref[i]) > step * (1.0 + 1e-12)) {
+          limited[i] = any_limited = again = true;
+          a_cmd[i] = std::min(std::max(a_ref[i] + (cmd > a_ref[i] ? step : -step), sv.alpha_min), sv.alpha_max);
+          a_lim[i] = std::min(std::max(a_cmd[i] - la, sv.alpha_min), sv.alpha_max);
+          cmd = a_cmd[i];
+        }
+        al = std::min(std::max(cmd, sv.alpha_min), sv.alpha_max);
+      }
+      res.cmd.alpha[i] = al;
+      res.cmd.beta[i] = std::min(std::max(be + lb, sv.beta_min), sv.beta_max);
+      res.cmd.omega[2 * i] = om;
+      res.cmd.omega[2 * i + 1] = om;
+    }
+    if (!again) break;
   }
+  res.t_B = t;
 }
 
 AllocationResult Allocator::allocate(const Vector6& w_d, const StateVector& x, const ActuatorCommand* previous,
@@ -508,8 +600,23 @@ AllocationResult Allocator::allocate(const Vector6& w_d, const StateVector& x, c
     b_ref[i] = previous ? previous->beta[i] : x[idx::kBeta + i];
   }
   const bool guard = config_.seam_guard && seam;
-  const int excluded = guard && previous && seam->inTransit() ? seam->transit_arm : -1;
-  res.transit_arm = excluded;
+  const bool transit = guard && previous && seam->inTransit();
+  // The arm in transit: its share fades out while it spins down and in while it spins up (the
+  // others take it over at their servos' pace), and it is out of the allocation in between.
+  int excluded = -1, faded = -1;
+  double fade = 1.0;
+  if (transit) {
+    const SeamState::Phase ph = seam->phase;
+    if (ph == SeamState::Phase::kSpinDown || ph == SeamState::Phase::kSpinUp) {
+      fade = transitFade(*seam);
+      faded = seam->transit_arm;
+    }
+    if (fade <= 0.0 || (ph != SeamState::Phase::kSpinDown && ph != SeamState::Phase::kSpinUp)) {
+      excluded = seam->transit_arm;
+      faded = -1;
+    }
+  }
+  res.transit_arm = transit ? seam->transit_arm : -1;
   res.seam.valid = guard;
   // The arm out of the allocation gives its measured thrust; the others carry the rest.
   const double ct = model_.params.rotor.thrust_coefficient;
@@ -522,23 +629,12 @@ AllocationResult Allocator::allocate(const Vector6& w_d, const StateVector& x, c
     w -= M_.block<6, 3>(0, 3 * j) * t_out;
   }
   // The alpha step limit: rate_max dt from the previous command (none at the first command).
-  const double step = previous && config_.alpha_step_limit ? model_.params.servo.rate_max * config_.control_period * (1.0 + 1e-12) : INFINITY;
+  const double step = previous && config_.alpha_step_limit && !model_.ideal_actuators
+                          ? model_.params.servo.rate_max * config_.control_period
+                          : INFINITY;
   Arms arms;
-  solveArms(w, a_ref, b_ref, excluded, rate_B, guard, step, res, arms);
-  if (excluded >= 0) {
-    if (seam->phase == SeamState::Phase::kSpinUp) {  // rejoining: its share of the whole wrench
-      AllocationResult full;
-      Arms full_arms;
-      solveArms(w_d, a_ref, b_ref, -1, rate_B, false, step, full, full_arms);
-      const int j = excluded;
-      res.cmd.alpha[j] = full.cmd.alpha[j];
-      res.cmd.beta[j] = full.cmd.beta[j];
-      res.cmd.omega[2 * j] = full.cmd.omega[2 * j];
-      res.cmd.omega[2 * j + 1] = full.cmd.omega[2 * j + 1];
-    } else {
-      transitCommand(*previous, *seam, res);
-    }
-  }
+  solveArms(w, a_ref, b_ref, excluded, faded, fade, rate_B, guard, step, res, arms);
+  if (excluded >= 0) transitCommand(*previous, *seam, res);
   Vector12 t_ach;
   for (int i = 0; i < 4; ++i) {
     const double om = res.cmd.omega[2 * i];

@@ -49,11 +49,12 @@
 //  2. Short-way clamp in the IK: alpha never goes the long way round (more than pi) to an
 //     in-range solution when the short way is blocked by an end; it stops at the end instead.
 //  3. Transit (control/seam.hpp: the discrete state the run owns and advances; this class only
-//     reads it): one arm at a time leaves the allocation, its rotors go to speed_min, its alpha
-//     command ramps at rate_max dt per tick to the other end once its thrust is low, and it
-//     rejoins, spinning up while the other arms carry the wrench less its measured thrust. The
-//     arm out of the allocation is accounted for by its measured thrust (rotor speeds and servo
-//     angles of the state), so the others carry exactly the rest.
+//     reads it): one arm at a time hands its share to the others (its weight in the minimum
+//     norm fades to zero over transit_fade, W_j^-1 = (1 - smoothstep) I), leaves the allocation,
+//     its rotors go to speed_min, its alpha command ramps at rate_max dt per tick to the other
+//     end once its thrust is low, and it rejoins, its share fading in again. The arm out of the
+//     allocation is accounted for by its measured thrust (rotor speeds and servo angles of the
+//     state), so the others carry exactly the rest.
 //  4. Look-ahead (with the trajectory's body rate w): arm i's desired direction d turns as
 //     d' = d x w (a world-fixed force seen from a body turning at w), so its alpha rate is
 //     a' = (d_z d'_x - d_x d'_z) / (d_x^2 + d_z^2); an arm whose alpha reaches its end within the
@@ -61,6 +62,12 @@
 //     before the others cross (docs/control.md, "Planning across the seam").
 // Servo lead (`servo_lead`, with the same rate): a first-order servo of time constant T_s tracks a
 // ramp with the lag T_s a'; the command is a + T_s a' (and b + T_s b'), which cancels it.
+// Rate limit (`alpha_step_limit`, default on, not with ideal actuators): no alpha command steps
+// more than rate_max dt from the previous one. An arm whose command would is held at
+// a_ref +- rate_max dt: its thrust is confined to that alpha's half plane (the plane
+// (cos a, 0, -sin a) . t = 0 with (sin a, 0, cos a) . t >= 0) and the constrained minimum norm is
+// solved again, so the other arms carry the rest (exact while the constraints leave rank 6; else
+// least squares, the residual reported). docs/control.md, "Rate-limited allocation".
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -89,10 +96,11 @@ struct AllocatorConfig {
   bool seam_guard = true;                    // side constraints, short-way clamp, transits (above)
   double seam_margin = 0.3;                  // rad, an arm this close to an alpha end is held on its side
   double transit_thrust_fraction = 0.01;     // an arm in transit turns once its thrust is below this x T_max
+  double transit_fade = 0.15;                // s, the transit arm's share fades out (spin-down) and in (spin-up)
   double seam_lookahead = 0.0;               // s, look-ahead horizon; 0: from the servo (seamLookahead())
   double lookahead_min_rate = 0.05;          // rad/s, slower predicted alpha rates start no transit
   bool servo_lead = true;                    // lead the servo commands by T_s times their rate (above)
-  bool alpha_step_limit = false;             // limit every alpha command step to rate_max dt (allocation.cpp)
+  bool alpha_step_limit = true;              // no alpha command step beyond rate_max dt (not with ideal actuators)
 };
 
 struct AllocationResult {
@@ -125,9 +133,11 @@ class Allocator {
   AllocationResult allocate(const Vector6& w_d, const StateVector& x, const ActuatorCommand* previous = nullptr,
                             const SeamState* seam = nullptr, const Eigen::Vector3d* rate_B = nullptr) const;
 
-  // The look-ahead horizon (s): the config's, or a full sweep at rate_max plus the spin-down and
-  // settling budgets and 0.1 s.
+  // The look-ahead horizon (s): the config's, or the fade-out plus a full sweep at rate_max.
   double seamLookahead() const;
+  // The share of the arm in transit while it spins down (1 -> 0) or up (0 -> 1): a smoothstep over
+  // transit_fade; 1 in the other phases.
+  double transitFade(const SeamState& seam) const;
 
   const Matrix6x12& M() const { return M_; }
   const Matrix12x6& N() const { return N_; }
@@ -157,22 +167,31 @@ class Allocator {
   double t_max_ = 0.0;
 
   struct Constrained;  // the result of the constrained solve (allocation.cpp)
+  struct ArmConstraint {
+    int arm;            // 0..3
+    Eigen::Vector3d n;  // n . t_arm = 0 (equality) or >= 0
+    bool equality;
+  };
   // Seam sides from the unconstrained solution t0: side[i] in {-1, 0, +1}; pick[i] = side[i]
   // when the arm comes from the middle (its IK then picks the solution nearest that end), else 0.
   void seamSides(const Vector12& t0, const double* a_ref, int excluded, int* side, int* pick, bool* at_end) const;
-  bool solveConstrained(const Vector6& w, const Vector12& winv, const int* side, int excluded, Constrained& out) const;
-  bool subspaceMap(const Vector12& winv, const int* arm, const Eigen::Vector3d* n, int k, int mask, int excluded,
-                   bool pseudo_inverse, Matrix12x6* H, const Vector6* w, Vector12* t) const;
+  bool solveConstrained(const Vector6& w, const Vector12& winv, const ArmConstraint* con, int k, int excluded,
+                        Constrained& out) const;
+  bool subspaceMap(const Vector12& winv, const ArmConstraint* con, int k, int mask, int excluded, bool pseudo_inverse,
+                   Matrix12x6* H, const Vector6* w, Vector12* t) const;
+  int armConstraints(const int* side, const bool* limited, const double* a_lim, int excluded,
+                     ArmConstraint* con) const;
+  bool blendWeights(const Vector12& t0, double* s, AllocationResult& res) const;
   struct Arms;  // per-arm intermediate results of solveArms (allocation.cpp)
-  void solveArms(const Vector6& w, const double* a_ref, const double* b_ref, int excluded, const Eigen::Vector3d* rate_B,
-                 bool guard, double max_step, AllocationResult& res, Arms& arms) const;
+  void solveArms(const Vector6& w, const double* a_ref, const double* b_ref, int excluded, int faded, double fade,
+                 const Eigen::Vector3d* rate_B, bool guard, double max_step, AllocationResult& res, Arms& arms) const;
   void lookAhead(const Vector12& t0, const double* a_ref, const double* s, int excluded, const Eigen::Vector3d& rate_B,
                  SeamReport& rep) const;
-  void servoLead(const Eigen::Vector3d& u, const Eigen::Vector3d& rate_B, double blend, double& alpha,
-                 double& beta) const;
+  void servoLead(const Eigen::Vector3d& u, const Eigen::Vector3d& rate_B, double blend, double alpha,
+                 double& lead_a, double& lead_b) const;
   void transitCommand(const ActuatorCommand& previous, const SeamState& seam, AllocationResult& res) const;
-  void rateLimit(const Eigen::Vector3d& t, double a_ref, double step, double& alpha, double& beta, double& omega,
-                 Eigen::Vector3d& u) const;
+  void heldArm(const Eigen::Vector3d& t, double a_lim, double& alpha, double& beta, double& omega,
+               Eigen::Vector3d& u) const;
   Vector12 saturate(const Vector6& w_d, const Vector12& t0, const Matrix12x6* H, const Matrix12x6* WMt,
                     const Eigen::LDLT<Eigen::Matrix<double, 6, 6>>* A_ldlt, AllocationResult& res) const;
 };

@@ -72,20 +72,20 @@ void startRule(const SeamReport& last, SeamState& s) {
 
 }  // namespace
 
-double seamPhaseBudget(SeamState::Phase p, const Model& m) {
+double seamPhaseBudget(SeamState::Phase p, const Model& m, const AllocatorConfig& c) {
   const ServoParams& sv = m.params.servo;
   const double tau_s = sv.response == ServoResponse::kFirstOrder ? sv.time_constant
                                                                 : 2.0 * sv.damping / sv.natural_frequency;
   const double tau_r = m.params.rotor.time_constant;
   switch (p) {
     case Phase::kSpinDown:  // from T_max to 1 % of it: tau_r ln(100)
-      return tau_r * std::log(100.0) + 0.01;
+      return c.transit_fade + tau_r * std::log(100.0) + 0.01;
     case Phase::kRamp:
       return (sv.alpha_max - sv.alpha_min) / sv.rate_max + 0.01;
     case Phase::kSettle:
       return 8.0 * tau_s + 0.02;
     case Phase::kSpinUp:
-      return kSpinUpTimeConstants * tau_r;
+      return c.transit_fade + kSpinUpTimeConstants * tau_r;
     case Phase::kIdle:
       break;
   }
@@ -123,8 +123,9 @@ SeamState seamStep(const SeamState& s0, const SeamReport& last, const StateVecto
       break;
     case Phase::kSpinUp: {
       const double T = armThrust(model, x, j), Tc = last.thrust_cmd[j];
-      if (std::abs(T - Tc) <= kSpinUpTol * Tc + c.transit_thrust_fraction * t_max ||
-          static_cast<double>(s.phase_ticks) * dt >= seamPhaseBudget(Phase::kSpinUp, model)) {
+      const double t_phase = static_cast<double>(s.phase_ticks) * dt;
+      if ((t_phase >= c.transit_fade && std::abs(T - Tc) <= kSpinUpTol * Tc + c.transit_thrust_fraction * t_max) ||
+          t_phase >= seamPhaseBudget(Phase::kSpinUp, model, c)) {
         ++s.transits;
         toIdle(s);
       }
@@ -132,7 +133,7 @@ SeamState seamStep(const SeamState& s0, const SeamReport& last, const StateVecto
     }
   }
   // The phase in force now (one just entered has phase_ticks 0) against its budget.
-  if (s.inTransit() && static_cast<double>(s.phase_ticks) * dt > 2.0 * seamPhaseBudget(s.phase, model)) {
+  if (s.inTransit() && static_cast<double>(s.phase_ticks) * dt > 2.0 * seamPhaseBudget(s.phase, model, c)) {
     ++s.abandoned;
     s.warn = true;
     s.abandoned_arm = j;

@@ -63,6 +63,6 @@ inline int preferredEnd(int arm) { return arm % 2 == 0 ? +1 : -1; }
 
 // The time budget of a transit's phases (s), from the servo and rotor parameters: a phase that
 // takes longer than twice its budget is abandoned.
-double seamPhaseBudget(SeamState::Phase p, const Model& model);
+double seamPhaseBudget(SeamState::Phase p, const Model& model, const AllocatorConfig& config);
 
 }  // namespace morpheus
