@@ -243,6 +243,7 @@ struct LockRun {
 LockRun runLock(bool hybrid) {
   Scenario s = loadScenario(kScenarios + "gimbal_lock.yaml");
   s.allocator.gimbal_lock_hybrid = hybrid;
+  s.allocator.alpha_step_limit = hybrid;  // without both: the nearest-solution IK the hybrid replaces
   Simulation sim(s);
   LockRun r;
   ActuatorCommand prev;
