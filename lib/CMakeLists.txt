@@ -58,6 +58,17 @@ add_library(morpheus
   morpheus/world/world_sweep.cpp
 )
 target_include_directories(morpheus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# Unity batches (MORPHEUS_UNITY_BUILD): the sources share their headers' parse and template
+# instantiations, so their names at namespace scope (anonymous namespaces included) must be
+# unique across lib/. tinygltf's implementation TU defines macros for what it includes: alone.
+if(MORPHEUS_UNITY_BUILD)
+  set_target_properties(morpheus PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  # g++ warns of a class whose member's type is in an anonymous namespace when the class is not
+  # in the main file; in a batch no source is the main file (one TU either way: no ODR issue).
+  target_compile_options(morpheus PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-subobject-linkage>)
+  set_source_files_properties(morpheus/export/tinygltf_impl.cpp morpheus/integrate/nvector_ops.cpp
+    PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+endif()
 target_compile_options(morpheus PRIVATE ${MORPHEUS_WARNINGS})
 target_compile_definitions(morpheus PUBLIC MORPHEUS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(morpheus

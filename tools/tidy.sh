@@ -6,5 +6,8 @@
 # TIDY_NO_CACHE=1 checks every file).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-[ -f build/compile_commands.json ] || cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
-exec python3 tools/tidy.py build/compile_commands.json lib/morpheus/*/*.cpp app/*.cpp
+# The compile database of a configuration without unity batches (one command per source), the
+# Release build's flags; configured only (nothing is compiled there).
+cmake -S . -B build/tidy-db -DCMAKE_BUILD_TYPE=Release -DMORPHEUS_UNITY_BUILD=OFF -DMORPHEUS_BUILD_TESTS=OFF \
+  -DMORPHEUS_BUILD_BENCHMARKS=OFF -DMORPHEUS_BUILD_PYTHON=OFF -DMORPHEUS_BUILD_EXAMPLES=OFF >/dev/null
+exec python3 tools/tidy.py build/tidy-db/compile_commands.json lib/morpheus/*/*.cpp app/*.cpp
