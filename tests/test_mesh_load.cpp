@@ -269,6 +269,69 @@ TEST(MeshLoad, AGltfNodeGraphThatIsNotATreeIsRefused) {
   EXPECT_NE(loadError(write(dir, "nested.gltf", deep + "}")).find("nests 100001 levels"), std::string::npos);
 }
 
+namespace {
+
+// A binary PLY of the triangle (0,0,0) (1,0,0) (0,1,0): float x, y, z per vertex; the face a
+// uchar count and int indices `face`. `vertex_element` names the vertex element; the body is cut
+// to `keep` bytes when keep >= 0.
+std::string binaryPly(bool big_endian, const std::vector<int>& face, const std::string& vertex_element = "vertex",
+                      long keep = -1) {
+  std::string out = std::string("ply\nformat ") + (big_endian ? "binary_big_endian" : "binary_little_endian") +
+                    " 1.0\nelement " + vertex_element +
+                    " 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\n"
+                    "property list uchar int vertex_indices\nend_header\n";
+  const std::size_t body = out.size();
+  auto put = [&](const void* p, int n) {
+    const auto* c = static_cast<const char*>(p);
+    for (int i = 0; i < n; ++i) out += c[big_endian ? n - 1 - i : i];
+  };
+  const float v[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  for (float x : v) put(&x, 4);
+  const auto n = static_cast<std::uint8_t>(face.size());
+  put(&n, 1);
+  for (int i : face) put(&i, 4);
+  if (keep >= 0) out.resize(body + static_cast<std::size_t>(keep));
+  return out;
+}
+
+}  // namespace
+
+// assimp's PLY reader trusts the header: a face indexing vertices the file does not declare, or a
+// body shorter than the header, was read out of bounds (SIGSEGV found by fuzz_mesh). The loader
+// checks the structure first; well-formed files in every PLY encoding still load.
+TEST(MeshLoad, APlyIsCheckedAgainstItsHeaderBeforeAssimpReadsIt) {
+  TempDir dir;
+  for (bool big : {false, true}) {
+    const TriangleMesh m = loadMesh(write(dir, big ? "big.ply" : "little.ply", binaryPly(big, {0, 1, 2})), "here");
+    ASSERT_EQ(m.triangles.size(), 1u) << big;
+    EXPECT_EQ(m.vertices.size(), 3u);
+  }
+  const std::string ascii = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                            "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                            "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  EXPECT_EQ(loadMesh(write(dir, "ascii.ply", ascii), "here").triangles.size(), 1u);
+  const auto refused = [&](const std::string& name, const std::string& bytes) {
+    return loadError(write(dir, name, bytes));
+  };
+  EXPECT_NE(refused("index.ply", binaryPly(false, {0, 1, 3})).find("a face indexes vertex 3 of the 3"), std::string::npos);
+  EXPECT_NE(refused("negative.ply", binaryPly(true, {0, -1, 2})).find("a face indexes vertex -1"), std::string::npos);
+  EXPECT_NE(refused("short.ply", binaryPly(false, {0, 1, 2}, "vertex", 20)).find("its body ends inside element 'vertex'"),
+            std::string::npos);
+  EXPECT_NE(refused("noface.ply", binaryPly(false, {0, 1, 2}, "vertex", 37)).find("its body ends inside element 'face'"),
+            std::string::npos);
+  // The fuzzer's input: the vertex element misspelt, so the face indexes vertices that do not exist.
+  EXPECT_NE(refused("typo.ply", binaryPly(false, {0, 1, 2}, "v]rtex")).find("it has no element 'vertex'"),
+            std::string::npos);
+  EXPECT_NE(refused("asciishort.ply", ascii.substr(0, ascii.size() - 4)).find("its body ends inside element 'face'"),
+            std::string::npos);
+  EXPECT_NE(refused("type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float128 x\nend_header\n")
+                .find("not a PLY type"),
+            std::string::npos);
+  const std::string msg = refused("nohead.ply", "ply\nformat ascii 1.0\nelement vertex 1\n");
+  EXPECT_NE(msg.find("not a well-formed PLY file: its header has no end_header line"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("scenario.yaml:3:7"), std::string::npos) << msg;
+}
+
 TEST(MeshLoad, OnlyTheDocumentedFormatsAreRead) {
   TempDir dir;
   const std::string off = write(dir, "m.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");

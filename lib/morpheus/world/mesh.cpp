@@ -19,6 +19,7 @@
 
 #include "morpheus/io/yaml_reader.hpp"
 #include "morpheus/world/mesh_guard.hpp"
+#include "morpheus/world/ply_check.hpp"
 
 namespace morpheus {
 
@@ -179,10 +180,9 @@ void checkMeshFile(const std::string& file, const std::string& where) {
   std::vector<std::uint8_t> bytes;
   std::string problem;
   if (!readMeshFile(file, bytes, problem)) fail(where, file, problem);
-  if (isGltf(file)) {
-    problem = gltfStructureProblem(bytes);
-    if (!problem.empty()) fail(where, file, problem);
-  }
+  if (isGltf(file)) problem = gltfStructureProblem(bytes);
+  if (lowerExtension(file) == ".ply") problem = plyStructureProblem(bytes);
+  if (!problem.empty()) fail(where, file, problem);
 }
 
 // The scene's triangles (every file the mesh pulls in read through GuardedIOSystem).
