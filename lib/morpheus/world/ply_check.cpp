@@ -118,7 +118,7 @@ std::string parseHeader(const std::vector<std::uint8_t>& b, PlyHeader& h) {
       h.body = at;
       return h.format.empty() ? "its header has no format line" : "";
     }
-    const std::string problem = headerLine(line, h);
+    std::string problem = headerLine(line, h);
     if (!problem.empty()) return problem;
   }
   return "its header has no end_header line within 64 KiB";
