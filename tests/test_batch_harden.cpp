@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "cli_util.hpp"
+#include "morpheus/batch/batch.hpp"
 #include "morpheus/batch/batch_io.hpp"
 #include "morpheus/batch/batch_report.hpp"
 #include "morpheus/io/output.hpp"
@@ -284,6 +285,40 @@ TEST(BaselineRead, ToleranceAndFieldErrorsNameTheFileAndTheField) {
   }
   std::ofstream(f) << good.dump();
   EXPECT_EQ(readBaseline(f.string()).runs.size(), 1u);
+}
+
+// A `format` of another type, or a document that is not an object, is "not a baseline" / "not a
+// batch summary" (bad input), never a JSON library exception (fuzz_baseline found `"format": 0`).
+TEST(BaselineRead, AFormatOfAnotherTypeIsNotABaseline) {
+  TempDir tmp("morpheus_fmt");
+  const fs::path f = tmp.path() / "x.json";
+  for (const std::string doc : {R"({"format": 0})", R"({"format": null, "format_version": 1})", "[1, 2]", "7",
+                                R"({"format": ["morpheus-baseline"]})"}) {
+    std::ofstream(f) << doc;
+    EXPECT_TRUE(contains(readError([&] { readBaseline(f.string()); }), "not a baseline")) << doc;
+    EXPECT_TRUE(contains(readError([&] { readBatchJson(f.string()); }), "not a batch summary")) << doc;
+  }
+}
+
+// A run's summary.json is read back as input: members of other types than ours give the defaults
+// (status "error", no metrics, no failed expectations), never an exception.
+TEST(BatchRunResult, ASummaryWithMembersOfOtherTypesIsReadWithoutThrowing) {
+  TempDir tmp("morpheus_rr");
+  const std::vector<std::string> docs = {
+      R"({"status": 3, "metrics": [1, 2], "expectations": 5, "failure": "x", "collision": 1})",
+      R"({"status": "expectation_failed", "expectations": [7, {"pass": "no", "value": 1, "max": "big", "min": []}, {"pass": false, "value": "a", "metric": 3}]})",
+      R"({"status": "expectation_failed", "expectations": {"pass": false}, "run_id": 12, "expected_status": 0})"};
+  for (const std::string& doc : docs) {
+    std::ofstream(tmp.path() / "summary.json") << doc;
+    BatchRun run;
+    EXPECT_NO_THROW(readRunResult(run, tmp.path().string(), 0)) << doc;
+    EXPECT_FALSE(run.status.empty()) << doc;
+  }
+  std::ofstream(tmp.path() / "summary.json") << docs[0];
+  BatchRun run;
+  readRunResult(run, tmp.path().string(), 0);
+  EXPECT_EQ(run.status, "error");
+  EXPECT_TRUE(run.metrics.empty());
 }
 
 TEST(BaselineCli, BadBaselineIsExit2AndMetricsNewOrMissingAreListedWithQuiet) {

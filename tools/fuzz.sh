@@ -67,12 +67,14 @@ done
 echo "== seeded ${#FUZZERS[@]} corpora with ${seeded} files"
 
 # ---- fuzz ----------------------------------------------------------------------------------
-# The harnesses make their per-process temp dirs under TMPDIR; a crashed process leaves its dir
-# behind, so the area is wiped before every run.
-export TMPDIR="$OUT/tmp"
-rm -rf "$TMPDIR"
-mkdir -p "$TMPDIR"
+# The harnesses make their per-process temp dirs under TMPDIR: one directory per invocation of
+# this script (two fuzz runs on the same build must not wipe each other's files), removed at the
+# end with what a crashed process left behind.
+TMPDIR="$(mktemp -d "$OUT/tmp.XXXXXX")"
+export TMPDIR
+trap 'rm -rf "$TMPDIR"' EXIT
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=1}"
+export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$ROOT/tests/fuzz/lsan.supp}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 # One harness: runs it for SECONDS_PER_FUZZER, prints its lines and writes its summary line to
 # $OUT/$f.summary; returns 1 on a finding.
@@ -96,13 +98,13 @@ fuzz_one() {
   execs="$(grep -E '^stat::number_of_executed_units' "$log" | tail -1 | awk '{print $2}' || true)"
   if [ "$rc" -eq 0 ]; then
     echo "   $f: ${done_line:-<no Done line>} (corpus now $(find "$corpus" -type f | wc -l) files)"
-    echo "$f: ok, ${execs:-?} executions in ${SECONDS_PER_FUZZER} s" >"$OUT/$f.summary"
+    echo "$f: ok, ${execs:-?} executions in ${SECONDS_PER_FUZZER} s" >"$TMPDIR/$f.summary"
     return 0
   fi
   echo "   $f: FINDING (libFuzzer exit $rc) after ${execs:-?} executions; see ${log#"$ROOT"/}"
   grep -E '==[0-9]+==ERROR|==FINDING==|runtime error|ALARM|out-of-memory|deadly signal|Test unit written' "$log" |
     head -10 | sed 's/^/     /' || true
-  echo "$f: FINDING (exit $rc), ${execs:-?} executions" >"$OUT/$f.summary"
+  echo "$f: FINDING (exit $rc), ${execs:-?} executions" >"$TMPDIR/$f.summary"
   return 1
 }
 
@@ -110,7 +112,7 @@ fuzz_one() {
 status=0
 running=0
 for f in "${FUZZERS[@]}"; do
-  rm -f "$OUT/$f.summary"
+  rm -f "$TMPDIR/$f.summary"
   if [ "$running" -ge "${FUZZ_JOBS:-$(nproc)}" ]; then
     wait -n || status=1
     running=$((running - 1))
@@ -123,7 +125,7 @@ while [ "$running" -gt 0 ]; do
   running=$((running - 1))
 done
 summary=()
-for f in "${FUZZERS[@]}"; do summary+=("$(cat "$OUT/$f.summary" 2>/dev/null || echo "$f: no result")"); done
+for f in "${FUZZERS[@]}"; do summary+=("$(cat "$TMPDIR/$f.summary" 2>/dev/null || echo "$f: no result")"); done
 
 echo "== summary (${SECONDS_PER_FUZZER} s per fuzzer)"
 printf '   %s\n' "${summary[@]}"

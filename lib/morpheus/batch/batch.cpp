@@ -13,6 +13,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fmt/format.h>
+
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -255,28 +257,44 @@ std::string lastLogLine(const std::string& path) {
   return last;
 }
 
+// A run's summary.json is read back as input: a member of another type than ours, or a
+// non-object where an object belongs, gives the default, never an exception.
 double numberOr(const nlohmann::json& j, const char* key, double def) {
   const auto it = j.find(key);
   return it != j.end() && it->is_number() ? it->get<double>() : def;
 }
 
+std::string stringOr(const nlohmann::json& j, const char* key, const std::string& def) {
+  const auto it = j.find(key);
+  return it != j.end() && it->is_string() ? it->get<std::string>() : def;
+}
+
+bool boolOr(const nlohmann::json& j, const char* key, bool def) {
+  const auto it = j.find(key);
+  return it != j.end() && it->is_boolean() ? it->get<bool>() : def;
+}
+
+nlohmann::json memberOr(const nlohmann::json& j, const char* key, const nlohmann::json& def) {
+  const auto it = j.find(key);
+  return it != j.end() && it->type() == def.type() ? *it : def;
+}
+
 void readExpectations(BatchRun& run, const nlohmann::json& ex) {
   for (const nlohmann::json& e : ex) {
-    if (e.value("pass", true) || !e.contains("value")) continue;
+    if (boolOr(e, "pass", true) || e.find("value") == e.end()) continue;
     FailedExpectation f;
-    f.metric = e.value("metric", "");
-    f.name = e.contains("name") && e["name"].is_string() ? e["name"].get<std::string>() : f.metric;
-    f.value = e["value"].is_number() ? e["value"].get<double>() : NAN;
+    f.metric = stringOr(e, "metric", "");
+    f.name = stringOr(e, "name", f.metric);
+    f.value = numberOr(e, "value", NAN);
     if (f.metric == "status") {  // expect.status: the outcome, not a number
-      f.bound = "expected " + (e.contains("expected") && e["expected"].is_string() ? e["expected"].get<std::string>() : "?") +
-                ", got " + (e["value"].is_string() ? e["value"].get<std::string>() : "?");
+      f.bound = "expected " + stringOr(e, "expected", "?") + ", got " + stringOr(e, "value", "?");
       run.failed.push_back(f);
       continue;
     }
-    const bool above = e.contains("max") && !(f.value <= e["max"].get<double>());
-    f.bound = above ? "max " + formatNumber(e["max"].get<double>())
-                    : e.contains("min") ? "min " + formatNumber(e["min"].get<double>()) : "";
-    if (e.contains("from")) {
+    const double max = numberOr(e, "max", NAN), min = numberOr(e, "min", NAN);
+    const bool above = !std::isnan(max) && !(f.value <= max);
+    f.bound = above ? "max " + formatNumber(max) : !std::isnan(min) ? "min " + formatNumber(min) : "";
+    if (e.find("from") != e.end()) {
       f.bound += " over [" + formatNumber(numberOr(e, "from", 0.0)) + ", " + formatNumber(numberOr(e, "to", 0.0)) + "] s";
     }
     run.failed.push_back(f);
@@ -308,7 +326,7 @@ void readRunResult(BatchRun& run, const std::string& run_dir, int wait_status, c
   }
   // A summary.json left by an earlier run (this run failed before writing its own: its
   // directory in use, bad input) is not this run's result.
-  const bool stale = have_summary && !run_id.empty() && j.value("run_id", "") != run_id;
+  const bool stale = have_summary && !run_id.empty() && stringOr(j, "run_id", "") != run_id;
   if (!have_summary || stale) {
     run.status = run.exit_code == 0 ? "crashed" : "error";
     run.message = lastLogLine(run_dir + "/run.log");
@@ -316,20 +334,20 @@ void readRunResult(BatchRun& run, const std::string& run_dir, int wait_status, c
     if (stale) run.message += " (the summary.json in its directory is an earlier run's: not reported)";
     return;
   }
-  run.status = j.value("status", "error");
-  if (j.contains("expected_status") && j["expected_status"].is_string()) run.expected_status = j["expected_status"].get<std::string>();
-  const nlohmann::json metrics = j.value("metrics", nlohmann::json::object());
+  run.status = stringOr(j, "status", "error");
+  run.expected_status = stringOr(j, "expected_status", run.expected_status);
+  const nlohmann::json metrics = memberOr(j, "metrics", nlohmann::json::object());
   for (const auto& [name, v] : metrics.items()) {
     run.metrics[name] = v.is_number() ? v.get<double>() : NAN;
   }
   // A run stopped early (collision, failure) checks no expectation: its "pass: false" entries are
   // not failures.
-  if (run.status == "expectation_failed") readExpectations(run, j.value("expectations", nlohmann::json::array()));
+  if (run.status == "expectation_failed") readExpectations(run, memberOr(j, "expectations", nlohmann::json::array()));
   run.simulated_time = numberOr(j, "simulated_time", 0.0);
   run.wall_time = numberOr(j, "wall_time", 0.0);
   run.real_time_factor = numberOr(j, "real_time_factor", 0.0);
-  if (j.contains("failure")) run.message = j["failure"].value("reason", "");
-  if (j.contains("collision")) run.message = j["collision"].value("message", "");
+  if (j.contains("failure")) run.message = stringOr(j["failure"], "reason", "");
+  if (j.contains("collision")) run.message = stringOr(j["collision"], "message", "");
   if (run.status == "interrupted") run.message = lastLogLine(run_dir + "/run.log");
 }
 

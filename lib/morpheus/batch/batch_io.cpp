@@ -204,7 +204,7 @@ std::string batchJson(const BatchSummary& b) {
 BatchSummary readBatchJson(const std::string& path) {
   const nlohmann::json j = readJsonFile(path, "the batch summary (a batch.json written by `morpheus-sim batch`)");
   const JsonFields f(path);
-  if (!j.is_object() || j.value("format", "") != "morpheus-batch") {
+  if (!j.is_object() || !(j.contains("format") && j.at("format") == "morpheus-batch")) {
     throw InputError(path + ": not a batch summary (format is not morpheus-batch)");
   }
   if (f.integer(j, "", "format_version", 0, 1000) != 1) throw InputError(path + ": unsupported batch summary format_version (expected 1)");

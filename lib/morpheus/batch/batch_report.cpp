@@ -272,7 +272,7 @@ Baseline::Run baselineRunFrom(const JsonFields& f, const nlohmann::json& r, cons
 Baseline readBaseline(const std::string& path) {
   const nlohmann::json j = readJsonFile(path, "the baseline (write one with --write-baseline FILE)");
   const JsonFields f(path);
-  if (!j.is_object() || j.value("format", "") != "morpheus-baseline" || !j.contains("format_version") ||
+  if (!j.is_object() || !(j.contains("format") && j.at("format") == "morpheus-baseline") || !j.contains("format_version") ||
       j["format_version"] != 1) {
     throw InputError(path + ": not a baseline (expected format morpheus-baseline, format_version 1)");
   }
