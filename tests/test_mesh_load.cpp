@@ -327,6 +327,11 @@ TEST(MeshLoad, APlyIsCheckedAgainstItsHeaderBeforeAssimpReadsIt) {
   EXPECT_NE(refused("type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float128 x\nend_header\n")
                 .find("not a PLY type"),
             std::string::npos);
+  // A NUL inside an ascii number ends assimp's line but not a tokenizer's (fuzz_mesh: assimp's
+  // triangulation then aborted on the face counts it misread).
+  std::string nul = ascii;
+  nul[nul.find("1 0 0\n") + 3] = '\0';
+  EXPECT_NE(refused("nul.ply", nul).find("its ascii body holds the byte 0x00"), std::string::npos);
   const std::string msg = refused("nohead.ply", "ply\nformat ascii 1.0\nelement vertex 1\n");
   EXPECT_NE(msg.find("not a well-formed PLY file: its header has no end_header line"), std::string::npos) << msg;
   EXPECT_NE(msg.find("scenario.yaml:3:7"), std::string::npos) << msg;

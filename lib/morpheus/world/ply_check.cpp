@@ -211,11 +211,24 @@ std::string headerShapeProblem(const PlyHeader& h, double& vertices) {
   return "";
 }
 
+// The first byte in [from, to) that is not text (printable ASCII, tab, CR, LF), as a problem: a NUL
+// ends the line for assimp's reader but not for ours, so the two would read different numbers.
+std::string textProblem(const std::vector<std::uint8_t>& b, std::size_t from, std::size_t to, const char* part) {
+  for (std::size_t i = from; i < to; ++i) {
+    const std::uint8_t c = b[i];
+    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c >= 0x7f)
+      return fmt::format("its {} holds the byte 0x{:02x} at offset {}, which is not text", part, c, i);
+  }
+  return "";
+}
+
 }  // namespace
 
 std::string plyStructureProblem(const std::vector<std::uint8_t>& bytes) {
   PlyHeader h;
   std::string problem = parseHeader(bytes, h);
+  if (problem.empty()) problem = textProblem(bytes, 0, h.body, "header");
+  if (problem.empty() && h.format == "ascii") problem = textProblem(bytes, h.body, bytes.size(), "ascii body");
   double vertices = 0;
   if (problem.empty()) problem = headerShapeProblem(h, vertices);
   if (!problem.empty()) return "not a well-formed PLY file: " + problem;
