@@ -52,6 +52,7 @@ add_library(morpheus
   morpheus/control/surface_field.cpp
   morpheus/world/mesh.cpp
   morpheus/world/mesh_guard.cpp
+  morpheus/world/obj_check.cpp
   morpheus/world/ply_check.cpp
   morpheus/world/world.cpp
   morpheus/world/world_clearance.cpp

@@ -337,6 +337,22 @@ TEST(MeshLoad, APlyIsCheckedAgainstItsHeaderBeforeAssimpReadsIt) {
   EXPECT_NE(msg.find("scenario.yaml:3:7"), std::string::npos) << msg;
 }
 
+// assimp's OBJ reader read out of bounds on a file mixing face layouts (fuzz_mesh): the faces
+// are checked first; one layout per file, every index naming a line above it.
+TEST(MeshLoad, AnObjsFacesAreCheckedBeforeAssimpReadsThem) {
+  TempDir dir;
+  const std::string v = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\nvt 0 0\n";
+  for (const char* f : {"f 1 2 3\nf 1 3 4\n", "f 1//1 2//1 3//1\n", "f 1/1 2/1 3/1\n", "f 1/1/1 2/1/1 3/1/1\n", "f -4 -3 -2\n"}) {
+    EXPECT_GE(loadMesh(write(dir, "ok.obj", v + f), "here").triangles.size(), 1u) << f;
+  }
+  EXPECT_NE(loadError(write(dir, "mixed.obj", v + "f 1//1 2//1 3//1 2//1\nf 1 2 2\n")).find("line 8: the face corner '1' has another layout than the faces from line 7"),
+            std::string::npos);
+  EXPECT_NE(loadError(write(dir, "far.obj", v + "f 1 2 5\n")).find("indexes a v line that is not above it"), std::string::npos);
+  EXPECT_NE(loadError(write(dir, "vn.obj", v + "f 1//2 2//1 3//1\n")).find("indexes a vn line"), std::string::npos);
+  EXPECT_NE(loadError(write(dir, "zero.obj", v + "f 0 1 2\n")).find("is not v, v/vt, v//vn or v/vt/vn"), std::string::npos);
+  EXPECT_NE(loadError(write(dir, "slashes.obj", v + "f 1/1/1/1 2 3\n")).find("is not v, v/vt"), std::string::npos);
+}
+
 TEST(MeshLoad, OnlyTheDocumentedFormatsAreRead) {
   TempDir dir;
   const std::string off = write(dir, "m.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");

@@ -19,6 +19,7 @@
 
 #include "morpheus/io/yaml_reader.hpp"
 #include "morpheus/world/mesh_guard.hpp"
+#include "morpheus/world/obj_check.hpp"
 #include "morpheus/world/ply_check.hpp"
 
 namespace morpheus {
@@ -182,6 +183,7 @@ void checkMeshFile(const std::string& file, const std::string& where) {
   if (!readMeshFile(file, bytes, problem)) fail(where, file, problem);
   if (isGltf(file)) problem = gltfStructureProblem(bytes);
   if (lowerExtension(file) == ".ply") problem = plyStructureProblem(bytes);
+  if (lowerExtension(file) == ".obj") problem = objFaceProblem(bytes);
   if (!problem.empty()) fail(where, file, problem);
 }
 
