@@ -351,6 +351,8 @@ TEST(MeshLoad, AnObjsFacesAreCheckedBeforeAssimpReadsThem) {
   EXPECT_NE(loadError(write(dir, "vn.obj", v + "f 1//2 2//1 3//1\n")).find("indexes a vn line"), std::string::npos);
   EXPECT_NE(loadError(write(dir, "zero.obj", v + "f 0 1 2\n")).find("is not v, v/vt, v//vn or v/vt/vn"), std::string::npos);
   EXPECT_NE(loadError(write(dir, "slashes.obj", v + "f 1/1/1/1 2 3\n")).find("is not v, v/vt"), std::string::npos);
+  EXPECT_NE(loadError(write(dir, "glued.obj", "v\"mode\"\n" + v + "f 1 2 3\n")).find("line 1: 'v\"mode\"' is not an OBJ statement"),
+            std::string::npos);
 }
 
 TEST(MeshLoad, OnlyTheDocumentedFormatsAreRead) {

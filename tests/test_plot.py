@@ -55,9 +55,10 @@ def cube_triangles():
 
 
 def write_cube_files(tmp):
-    obj = ["# cube"] + [f"v {x} {y} {z}" for x, y, z in CUBE]
+    obj = ["# cube"] + [f"v {x} {y} {z}" for x, y, z in CUBE] + ["vt 0 0"]
     obj += [f"f {a + 1}/1 {b + 1}/1 {c + 1}/1 {d + 1}/1" for a, b, c, d in QUADS[:-1]]
-    obj.append("f " + " ".join(str(i - 8) for i in QUADS[-1]))  # negative: relative to the end
+    # negative indices: relative to the end (one corner layout per file, as the loader requires)
+    obj.append("f " + " ".join(f"{i - 8}/-1" for i in QUADS[-1]))
     (tmp / "cube.obj").write_text("\n".join(obj) + "\n")
     tris = cube_triangles().astype(np.float32)
     rec = np.zeros(len(tris), dtype=[("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])

@@ -45,6 +45,10 @@ std::string objFaceProblem(const std::vector<std::uint8_t>& bytes) {
     std::istringstream words(line);
     std::string key;
     words >> key;
+    if (key.empty()) continue;
+    // A word glued to v or f ("v\"x\"", "f1") is counted differently by assimp's reader.
+    if ((key[0] == 'v' || key[0] == 'f') && key != "v" && key != "vt" && key != "vn" && key != "vp" && key != "f")
+      return fmt::format("line {}: '{}' is not an OBJ statement (v, vt, vn, vp or f and a space)", line_no, key.substr(0, 20));
     if (key == "v") ++counts[0];
     if (key == "vt") ++counts[1];
     if (key == "vn") ++counts[2];

@@ -11,7 +11,8 @@ namespace morpheus {
 
 // "" when every `f` line of the OBJ text gives each corner as v, v/vt, v//vn or v/vt/vn in one
 // layout for the whole file, with every index (1-based, or negative: relative to the end) naming
-// a `v`, `vt` or `vn` line above it; otherwise what is wrong and on which line.
+// a `v`, `vt` or `vn` line above it, and no word glued to a v or f statement; otherwise what is
+// wrong and on which line.
 std::string objFaceProblem(const std::vector<std::uint8_t>& bytes);
 
 }  // namespace morpheus
