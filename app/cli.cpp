@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <system_error>
 
@@ -101,6 +102,14 @@ bool makeOutputDir(const std::string& dir) {
     printError(fmt::format("{}: cannot create the output directory ({})", dir, ec ? ec.message() : "not a directory"));
     return false;
   }
+  return true;
+}
+
+bool singleRunOptions(const Scenario& s, const std::string& out, volatile std::sig_atomic_t* stop, RunOptions& opt) {
+  opt.out_dir = !out.empty() ? out : !s.output.dir.empty() ? s.output.dir : "out/" + s.name;
+  if (!makeOutputDir(opt.out_dir)) return false;
+  opt.stop_signal = stop;
+  if (const char* id = std::getenv("MORPHEUS_RUN_ID")) opt.run_id = id;
   return true;
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <initializer_list>
 #include <memory>
 #include <string>
@@ -10,7 +11,9 @@
 
 namespace morpheus {
 class DirectoryLock;
-}
+struct Scenario;
+struct RunOptions;
+}  // namespace morpheus
 
 namespace morpheus::cli {
 
@@ -49,6 +52,12 @@ void installStopHandlers(void (*handler)(int));
 
 // Creates dir (and its parents); false, with the message printed, when it cannot.
 bool makeOutputDir(const std::string& dir);
+
+// A single run's directory and options (run and px4): out_dir is `out`, else the scenario's
+// output.dir, else out/<name>, created; stop_signal is `stop`; run_id the batch's MORPHEUS_RUN_ID
+// (summary.json echoes it, so a batch never takes an earlier run's summary). False, with the
+// message printed, when the directory cannot be made.
+bool singleRunOptions(const Scenario& s, const std::string& out, volatile std::sig_atomic_t* stop, RunOptions& opt);
 
 // Writes path through its .partial file (io/output.hpp), so that a reader never sees half a file.
 void writeFileOrThrow(const std::string& path, const std::string& text);

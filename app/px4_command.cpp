@@ -84,12 +84,9 @@ int px4Command(int argc, char** argv) {
     printError(e.what());
     return kExitBadInput;
   }
-  const std::string dir = !a.out.empty() ? a.out : !s.output.dir.empty() ? s.output.dir : "out/" + s.name;
-  if (!makeOutputDir(dir)) return kExitBadInput;
   RunOptions opt;
-  opt.out_dir = dir;
-  opt.stop_signal = &g_stop_signal;
-  if (const char* id = std::getenv("MORPHEUS_RUN_ID")) opt.run_id = id;
+  if (!singleRunOptions(s, a.out, &g_stop_signal, opt)) return kExitBadInput;
+  const std::string& dir = opt.out_dir;
   a.link.on_listening = [&](int port) {
     std::fprintf(stderr, "px4: listening on %s:%d (waiting up to %g s for the autopilot)\n", a.link.bind.c_str(), port,
                  a.link.connect_timeout);

@@ -82,14 +82,10 @@ int runCommand(int argc, char** argv) {
     printError(e.what());
     return kExitBadInput;
   }
-  const std::string dir = !out.empty() ? out : !s.output.dir.empty() ? s.output.dir : "out/" + s.name;
-  if (!makeOutputDir(dir)) return kExitBadInput;
   RunOptions opt;
-  opt.out_dir = dir;
+  if (!singleRunOptions(s, out, &g_stop_signal, opt)) return kExitBadInput;
+  const std::string& dir = opt.out_dir;
   opt.progress = !quiet && isatty(STDERR_FILENO);
-  opt.stop_signal = &g_stop_signal;
-  // A batch's run id (summary.json echoes it, so the batch never takes an earlier run's summary).
-  if (const char* id = std::getenv("MORPHEUS_RUN_ID")) opt.run_id = id;
   installStopHandlers(onStopSignal);
   try {
     const DirectoryLock lock(dir);  // held until the run's outputs are written

@@ -71,14 +71,15 @@ if [ ${#later_missing[@]} -gt 0 ]; then
   apt_install "${later_missing[@]}" >"$later_log" 2>&1 &
   later_pid=$!
 fi
-wait_for_later() {
-  [ -n "$later_pid" ] || return 0
-  if ! wait "$later_pid"; then
-    cat "$later_log" >&2
-    echo "setup: installing ${later_missing[*]} failed" >&2
+# wait_for PID LOG WHAT: waits for a background step (none when PID is empty); on its failure
+# prints its log and ends set-up.
+wait_for() {
+  [ -n "$1" ] || return 0
+  if ! wait "$1"; then
+    cat "$2" >&2
+    echo "setup: $3 failed" >&2
     exit 1
   fi
-  later_pid=""
 }
 
 launcher=()
@@ -124,20 +125,11 @@ else
   echo "setup: the glTF validator (tools/gltf) and the viewer (tools/view, tools/render_frames) are not installed," >&2
   echo "setup: nor node-mavlink (tools/mavlink); the tests labelled browser and node will fail" >&2
 fi
-wait_for_node() {
-  [ -n "$node_pid" ] || return 0
-  if ! wait "$node_pid"; then
-    cat "$node_log" >&2
-    echo "setup: npm ci in tools/ failed" >&2
-    exit 1
-  fi
-  node_pid=""
-}
 
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" -DMORPHEUS_BUILD_TESTS=ON \
   -DMORPHEUS_BUILD_BENCHMARKS=ON -DMORPHEUS_BUILD_PYTHON=ON -DMORPHEUS_BUILD_EXAMPLES=ON >/dev/null
 build_rc=0
 cmake --build build -j"$(nproc)" || build_rc=$?
-wait_for_later
-wait_for_node
+wait_for "$later_pid" "$later_log" "installing ${later_missing[*]}"
+wait_for "$node_pid" "$node_log" "npm ci in tools/"
 exit "$build_rc"
