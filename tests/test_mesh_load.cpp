@@ -355,6 +355,48 @@ TEST(MeshLoad, AnObjsFacesAreCheckedBeforeAssimpReadsThem) {
             std::string::npos);
 }
 
+// tests/fuzz/findings/mesh_obj_malformed_mtl: a valid square whose material library holds bytes
+// that made assimp 5.2's MTL reader write through a wild pointer (SIGSEGV). The library is checked
+// like every referenced file but not parsed: the mesh loads without materials.
+TEST(MeshLoad, AnObjsMaterialLibraryIsCheckedButNotParsed) {
+  TempDir dir;
+  const char tail[] = "ew\x0b\0\0\0mtl red\nKd 1 0 0\nmap_Kd aux.bin\n";
+  const std::string junk_mtl = "n" + std::string(31, '\xa7') + std::string(tail, sizeof tail - 1);
+  write(dir, "aux.mtl", junk_mtl);
+  const TriangleMesh m = loadMesh(write(dir, "sq.obj", "mtllib aux.mtl\no sq\nv 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\n"), "here");
+  EXPECT_EQ(m.triangles.size(), 1u);
+  EXPECT_EQ(m.vertices.size(), 3u);
+}
+
+// Every line of an OBJ is a statement the loader reads, with the arguments it takes; anything
+// else names its line (the fuzz finding's OBJ had `v 1 1//1 ...` and a control byte before `f`).
+TEST(MeshLoad, AnObjIsCheckedAgainstAStrictGrammar) {
+  TempDir dir;
+  const std::string v = "v 0 0 0\nv 1 0 0\nv 1 1 0\n";
+  const std::string fine = "# a comment\nmtllib none.mtl\no sq\ng part\ns off\nusemtl red\n" + v +
+                           "v 0 1 0 1\nv 0 2 0 0.5 0.5 0.5\nvt 0 0\nvn 0 0 1\nvp 0.5\nf 1 2 3\nl 1 2\np 1\n";
+  EXPECT_EQ(loadMesh(write(dir, "fine.obj", fine), "here").triangles.size(), 1u);
+  const std::pair<std::string, std::string> bad[] = {
+      {"v 0 0 0\nv 1 0 0\nv 1 1//1 2//1\nf 1 2 3\n", "line 3: '1//1' in a v statement is not a finite number"},
+      {v + "\x02" "f 1 2 3\n", "line 4: a control character (byte 0x02)"},
+      {v + "f 1 2 3\x7f\n", "line 4: a control character (byte 0x7f)"},
+      {"v 0 0\n" + v + "f 1 2 3\n", "line 1: a v statement with 2 numbers (expected 3, 4 or 6"},
+      {"v 0 0 0 1 1\n" + v + "f 2 3 4\n", "line 1: a v statement with 5 numbers"},
+      {"v 0 0 nan\n" + v + "f 2 3 4\n", "line 1: 'nan' in a v statement is not a finite number"},
+      {v + "vn 0 1\nf 1 2 3\n", "line 4: a vn statement with 2 numbers (expected 3)"},
+      {v + "vt\nf 1 2 3\n", "line 4: a vt statement with 0 numbers (expected 1 to 3)"},
+      {v + "f 1 2\n", "line 4: an f statement with 2 corners (at least 3)"},
+      {v + "l 1\nf 1 2 3\n", "line 4: an l statement with 1 corners (at least 2)"},
+      {v + "l 1//1 2//1\nf 1 2 3\n", "line 4: the l corner '1//1' is not v or v/vt"},
+      {v + "p 4\nf 1 2 3\n", "line 4: the p corner '4' indexes a v line that is not above it"},
+      {v + "curv 0 1 1 2\nf 1 2 3\n", "line 4: 'curv' is not an OBJ statement the loader reads"},
+  };
+  for (const auto& [text, expected] : bad) {
+    const std::string error = loadError(write(dir, "bad.obj", text));
+    EXPECT_NE(error.find(expected), std::string::npos) << error << "\nexpected: " << expected;
+  }
+}
+
 TEST(MeshLoad, OnlyTheDocumentedFormatsAreRead) {
   TempDir dir;
   const std::string off = write(dir, "m.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");

@@ -183,7 +183,7 @@ void checkMeshFile(const std::string& file, const std::string& where) {
   if (!readMeshFile(file, bytes, problem)) fail(where, file, problem);
   if (isGltf(file)) problem = gltfStructureProblem(bytes);
   if (lowerExtension(file) == ".ply") problem = plyStructureProblem(bytes);
-  if (lowerExtension(file) == ".obj") problem = objFaceProblem(bytes);
+  if (lowerExtension(file) == ".obj") problem = objProblem(bytes);
   if (!problem.empty()) fail(where, file, problem);
 }
 

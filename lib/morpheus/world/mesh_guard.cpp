@@ -7,6 +7,7 @@
 #include <assimp/MemoryIOWrapper.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <memory>
@@ -69,6 +70,17 @@ bool readMeshFile(const std::string& path, std::vector<std::uint8_t>& bytes, std
   return true;
 }
 
+namespace {
+
+bool isMaterialLibrary(const char* file) {
+  const std::size_t n = std::strlen(file);
+  return n >= 4 && std::tolower(static_cast<unsigned char>(file[n - 1])) == 'l' &&
+         std::tolower(static_cast<unsigned char>(file[n - 2])) == 't' &&
+         std::tolower(static_cast<unsigned char>(file[n - 3])) == 'm' && file[n - 4] == '.';
+}
+
+}  // namespace
+
 bool GuardedIOSystem::Exists(const char* file) const {
   struct stat st {};
   return file != nullptr && ::stat(file, &st) == 0;
@@ -90,6 +102,10 @@ Assimp::IOStream* GuardedIOSystem::Open(const char* file, const char* mode) {
     refused.push_back(std::string(file) + ": " + problem);
     return nullptr;
   }
+  // An OBJ's material library is checked like every file (above) but not given to assimp: the
+  // world uses geometry only, and assimp 5.2's MTL reader crashed on malformed bytes (fuzz_mesh).
+  // Not found, assimp goes on without materials, as for a missing mtllib.
+  if (isMaterialLibrary(file)) return nullptr;
   std::unique_ptr<std::uint8_t[]> owned(new std::uint8_t[bytes.empty() ? 1 : bytes.size()]);
   if (!bytes.empty()) std::memcpy(owned.get(), bytes.data(), bytes.size());
   return new Assimp::MemoryIOStream(owned.release(), bytes.size(), true);
