@@ -315,6 +315,12 @@ TEST(MeshLoad, APlyIsCheckedAgainstItsHeaderBeforeAssimpReadsIt) {
   };
   EXPECT_NE(refused("index.ply", binaryPly(false, {0, 1, 3})).find("a face indexes vertex 3 of the 3"), std::string::npos);
   EXPECT_NE(refused("negative.ply", binaryPly(true, {0, -1, 2})).find("a face indexes vertex -1"), std::string::npos);
+  // A face of no corners (tests/fuzz/findings/mesh_ply_face_of_no_corners: assimp's triangulation
+  // aborted), of one and of two.
+  for (const std::vector<int>& corners : {std::vector<int>{}, std::vector<int>{0}, std::vector<int>{0, 1}}) {
+    const std::string msg = refused("few.ply", binaryPly(false, corners));
+    EXPECT_NE(msg.find("a face has " + std::to_string(corners.size()) + " vertices (a face has at least 3)"), std::string::npos) << msg;
+  }
   EXPECT_NE(refused("short.ply", binaryPly(false, {0, 1, 2}, "vertex", 20)).find("its body ends inside element 'vertex'"),
             std::string::npos);
   EXPECT_NE(refused("noface.ply", binaryPly(false, {0, 1, 2}, "vertex", 37)).find("its body ends inside element 'face'"),

@@ -188,6 +188,9 @@ std::string readProperty(BodyReader& r, const PlyElement& e, const PlyProperty& 
   if (!r.next(count_type, p.count_size, count)) return fmt::format("its body ends inside element '{}'", e.name);
   if (!(count >= 0) || count > 1e6 || count != static_cast<double>(static_cast<long long>(count)))
     return fmt::format("a list of element '{}' has a count that is not a whole number in [0, 1e6]", e.name);
+  // A face of no corners made assimp's triangulation abort (ai_assert, fuzz_mesh); one or two
+  // corners are points and lines, not surfaces.
+  if (isFaceIndexList(e, p) && count < 3) return fmt::format("a face has {} vertices (a face has at least 3)", count);
   for (long long i = 0; i < static_cast<long long>(count); ++i) {
     if (!r.next(p, p.size, v)) return fmt::format("its body ends inside element '{}'", e.name);
     if (isFaceIndexList(e, p) && !(v >= 0 && v < vertices && v == static_cast<double>(static_cast<long long>(v))))
