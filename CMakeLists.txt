@@ -13,7 +13,7 @@ option(MORPHEUS_BUILD_TESTS "Build the test suite" ON)
 option(MORPHEUS_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
 option(MORPHEUS_BUILD_PYTHON "Build the Python module morpheus_sim (lib/python, pybind11)" ON)
 option(MORPHEUS_BUILD_FUZZERS "Build the libFuzzer harnesses (tests/fuzz; clang with -fsanitize=fuzzer-no-link, tools/fuzz.sh)" OFF)
-option(MORPHEUS_UNITY_BUILD "Compile the library in unity batches of 8 sources (a cold build in less than half the CPU time; an edit recompiles its batch)" ON)
+option(MORPHEUS_UNITY_BUILD "Compile the library and the unit tests in unity batches of 8 sources (a cold build in less than half the CPU time; an edit recompiles its batch)" ON)
 option(MORPHEUS_BUILD_EXAMPLES "Build the custom-controller examples (tools/examples; always with the tests)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -36,6 +36,12 @@ add_executable(morpheus_tests
   test_input_mistakes.cpp
 )
 target_compile_options(morpheus_tests PRIVATE ${MORPHEUS_TEST_OPTIONS})
+# Unity batches like the library's (MORPHEUS_UNITY_BUILD): each file's names are in a namespace of
+# its own (namespace test_NAME), so that eight files share one parse of gtest, Eigen and the
+# library's headers.
+if(MORPHEUS_UNITY_BUILD)
+  set_target_properties(morpheus_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+endif()
 target_link_libraries(morpheus_tests PRIVATE morpheus GTest::gtest_main yaml-cpp fcl)
 target_compile_definitions(morpheus_tests PRIVATE
   MORPHEUS_SIM_EXE="$<TARGET_FILE:morpheus-sim>"

@@ -15,6 +15,7 @@
 #include "morpheus/model/actuator_flow.hpp"
 #include "morpheus/model/dynamics.hpp"
 #include "morpheus/integrate/integrator.hpp"
+namespace test_actuator_flow {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus;
 
@@ -741,3 +742,4 @@ TEST(ActuatorFlow, ExactFlowOnlyForFirstOrderNonIdealActuators) {
   EXPECT_FALSE(Integrator(ideal, erk).stats().exact_actuators);
   EXPECT_TRUE(Integrator(Model(VehicleParams{}), erk).stats().exact_actuators);
 }
+}  // namespace test_actuator_flow

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "test_util.hpp"
+namespace test_actuators {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus;
 using morpheus::test::baseScenario;
@@ -242,3 +243,4 @@ TEST(Servo, SecondOrderLeavesHardStopAtOnce) {
     EXPECT_GT(max_v, sv.rate_max * 0.99);  // the rate limit was reached
   }
 }
+}  // namespace test_actuators

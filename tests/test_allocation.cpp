@@ -12,6 +12,7 @@
 
 #include "morpheus/control/allocation.hpp"
 #include "morpheus/model/dynamics.hpp"
+namespace test_allocation {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus;
 
@@ -553,3 +554,4 @@ TEST(AllocationSeam, ThreeArmsHaveRankSixAndTransitStarts) {
   EXPECT_EQ(res.cmd.alpha[1], first.alpha[1]);
   EXPECT_LT(res.residual, 1e-9);
 }
+}  // namespace test_allocation

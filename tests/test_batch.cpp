@@ -18,6 +18,7 @@
 #include "morpheus/batch/sweep_expand.hpp"
 #include "morpheus/io/yaml_reader.hpp"
 #include "morpheus/scenario/scenario.hpp"
+namespace test_batch {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus;
 using namespace morpheus::test;
@@ -391,3 +392,4 @@ TEST(BatchSummary, JsonRoundTrip) {
   EXPECT_EQ(batchCsv(r), batchCsv(b));
   EXPECT_EQ(batchJson(r), batchJson(b));
 }
+}  // namespace test_batch

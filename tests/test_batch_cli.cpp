@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cli_util.hpp"
+namespace test_batch_cli {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus::test;
 
@@ -203,3 +204,4 @@ TEST(BatchCli, BaselineCatchesAChangedGain) {
   const CliResult wide = sim(args, tmp);
   EXPECT_EQ(wide.code, 0) << wide.output;
 }
+}  // namespace test_batch_cli

@@ -29,8 +29,9 @@
 #include "morpheus/batch/batch_report.hpp"
 #include "morpheus/io/output.hpp"
 #include "morpheus/io/yaml_reader.hpp"
+extern char** environ;  // the process's environment (POSIX), at global scope
 
-extern char** environ;
+namespace test_batch_harden {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus;
 using namespace morpheus::test;
@@ -484,3 +485,4 @@ TEST(BatchProcessesCli, CtrlZStopsTheRunsAndContinueResumesThem) {
   EXPECT_EQ(b["totals"]["interrupted"], 1) << b.dump(1);
   EXPECT_EQ(b["totals"]["failed"], 0) << b.dump(1);
 }
+}  // namespace test_batch_harden

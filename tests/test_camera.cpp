@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "morpheus/model/camera.hpp"
+namespace test_camera {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus;
 
@@ -120,3 +121,4 @@ TEST(Camera, OutOfViewAtTheImageEdgesAndBehind) {
   EXPECT_FALSE(s.in_view);
   EXPECT_NEAR(s.cam_err, M_PI / 2, 1e-12);
 }
+}  // namespace test_camera

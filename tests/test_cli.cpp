@@ -24,11 +24,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "morpheus/io/yaml_reader.hpp"
+#include "morpheus/scenario/scenario.hpp"
 #include "morpheus/sim/simulation.hpp"
 
 namespace fs = std::filesystem;
 
 #include "cli_util.hpp"
+namespace test_cli {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus::test;
 
@@ -938,12 +941,10 @@ TEST(CliHelp, HelpStatesQuietAndEveryExitCode) {
   }
 }
 
-// ==== Schema and README commands (input helper: issues 10 and 16) ===========================
+// ==== Schema and README commands ============================================================
 // The README's key tables are the reader's own (scenarioKeys, vehicleKeys: the ranges it checks),
 // and every morpheus-sim command in a README code block runs with the exit code it documents.
 
-#include "morpheus/scenario/scenario.hpp"
-#include "morpheus/io/yaml_reader.hpp"
 
 namespace {
 
@@ -1075,3 +1076,4 @@ TEST(CliSeam, GuardOffLosesTheInvertedHover) {
   EXPECT_EQ(bad.code, 2) << bad.output;
   EXPECT_TRUE(contains(bad.output, "allocator.seam.margin")) << bad.output;
 }
+}  // namespace test_cli

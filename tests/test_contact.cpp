@@ -21,6 +21,7 @@
 // malloc/calloc/realloc interposed for this executable (as in tests/test_no_alloc.cpp).
 #include "alloc_counter.hpp"
 #endif
+namespace test_contact {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus;
 using Eigen::Vector3d;
@@ -539,3 +540,4 @@ TEST(ContactNoAllocation, ContactTicksWithRefreshes) {
 }
 
 #endif
+}  // namespace test_contact

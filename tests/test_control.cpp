@@ -10,6 +10,7 @@
 #include "morpheus/control/controller.hpp"
 #include "morpheus/control/trajectory.hpp"
 #include "test_util.hpp"
+namespace test_control {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus;
 
@@ -319,3 +320,4 @@ TEST(DefaultActuators, FlipConvergesAndPoseStepsSettle) {
     EXPECT_LT(sim.errors().e_p.norm(), 2e-3) << name;
   }
 }
+}  // namespace test_control

@@ -15,6 +15,7 @@
 
 #include "cli_util.hpp"
 #include "morpheus/scenario/scenario.hpp"
+namespace test_docs {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus::test;
 
@@ -236,3 +237,4 @@ TEST(DocsWording, NoWorkPeriodLabels) {
     }
   }
 }
+}  // namespace test_docs

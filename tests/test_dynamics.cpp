@@ -10,6 +10,7 @@
 
 #include "morpheus/model/dynamics.hpp"
 #include "test_util.hpp"
+namespace test_dynamics {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus;
 using morpheus::test::baseScenario;
@@ -403,3 +404,4 @@ TEST(IdealActuators, LagModelApproachesImpulsiveExchange) {
   }
   EXPECT_LT(last, 1e-3 * w_jump);
 }
+}  // namespace test_dynamics

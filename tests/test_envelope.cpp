@@ -18,6 +18,7 @@
 #include "morpheus/control/envelope.hpp"
 #include "morpheus/io/yaml_reader.hpp"
 #include "morpheus/model/dynamics.hpp"
+namespace test_envelope {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus;
 using namespace morpheus::test;
@@ -350,3 +351,4 @@ TEST(EnvelopeFaults, ArmLossSymmetricForEveryArm) {
     EXPECT_NEAR(t_opt[i], t_opt[0], 5e-3 * t_opt[0]) << i;
   }
 }
+}  // namespace test_envelope

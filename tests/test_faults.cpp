@@ -11,6 +11,7 @@
 #include "morpheus/scenario/scenario.hpp"
 #include "morpheus/sim/faults_sim.hpp"
 #include "morpheus/sim/simulation.hpp"
+namespace test_faults {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus;
 
@@ -457,3 +458,4 @@ TEST(FaultAllocation, StuckServoPairsExactWhereReachable) {
   EXPECT_LT((plantWrench(r.model, res.cmd) - w_h).norm(), 1e-9);
   EXPECT_EQ(r.fa.mode(), DegradationMode::kFull);
 }
+}  // namespace test_faults

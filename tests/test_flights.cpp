@@ -32,6 +32,7 @@ namespace fs = std::filesystem;
 using namespace morpheus;
 
 #include "cli_util.hpp"
+namespace test_flights {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus::test;
 
@@ -289,3 +290,4 @@ TEST(Flights, CorkscrewCameraLockedAtEveryTick) {
   EXPECT_NEAR(m["max_cam_err"].get<double>(), max_err, 1e-12 * max_err);
   EXPECT_LE(maxOf(csvColumn(r.out / "trajectory.csv", "cam_err")), max_err);
 }
+}  // namespace test_flights

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cli_util.hpp"
+namespace test_input_mistakes {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus::test;
 
@@ -100,3 +101,4 @@ TEST(InputMistakes, CommandLineWordsSayWhatToDo) {
   EXPECT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(std::regex_search(r.output, std::regex(R"(, \d+ arkode_erk steps, )"))) << r.output;
 }
+}  // namespace test_input_mistakes

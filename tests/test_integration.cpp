@@ -8,6 +8,7 @@
 #include <random>
 
 #include "test_util.hpp"
+namespace test_integration {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus;
 using morpheus::test::baseScenario;
@@ -143,3 +144,4 @@ TEST(CvodeExactActuators, TrajectoryRelativeToStartDoesNotDependOnTheOrigin) {
   EXPECT_LE(max_ref, 1e-6);
   EXPECT_LE(max_d, 1e-8);  // measured 2e-10 m: rounding of coordinates ~2000 m (ulp 4.5e-13 m)
 }
+}  // namespace test_integration

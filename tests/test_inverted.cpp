@@ -11,6 +11,7 @@
 
 #include "morpheus/control/controller.hpp"
 #include "test_util.hpp"
+namespace test_inverted {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus;
 
@@ -302,3 +303,4 @@ TEST(InvertedHover, TransitCrossesTheSeamWithTheThrustOff) {
   EXPECT_LT(sim.errors().e_p.norm(), 1e-3);
   EXPECT_LT(sim.errors().psi, 1e-6);
 }
+}  // namespace test_inverted

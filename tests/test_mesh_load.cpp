@@ -21,6 +21,7 @@
 #include "morpheus/io/yaml_reader.hpp"
 #include "morpheus/world/mesh.hpp"
 #include "morpheus/world/mesh_guard.hpp"
+namespace test_mesh_load {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus;
 using namespace morpheus::test;
@@ -411,3 +412,4 @@ TEST(MeshLoad, OnlyTheDocumentedFormatsAreRead) {
   const std::string disguised = write(dir, "x.obj", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   EXPECT_NE(loadError(disguised), "");
 }
+}  // namespace test_mesh_load

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "morpheus/integrate/nvector_ops.hpp"
+namespace test_nvector_ops {  // the file's own names (the tests compile in unity batches)
 
 namespace {
 
@@ -579,3 +580,4 @@ TEST_F(FastNVectorOps, AliasedOutputsMatchDebian) {
   }
   w.print("aliased outputs");
 }
+}  // namespace test_nvector_ops

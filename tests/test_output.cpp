@@ -24,6 +24,7 @@
 #include "morpheus/io/output.hpp"
 #include "morpheus/scenario/scenario.hpp"
 #include "morpheus/sim/simulation.hpp"
+namespace test_output {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus;
 namespace fs = std::filesystem;
@@ -354,3 +355,4 @@ TEST(RemoveRunFiles, RemovesOnlyTheRunsFiles) {
   std::sort(left.begin(), left.end());
   EXPECT_EQ(left, (std::vector<std::string>{"notes.txt", "other.partial"}));
 }
+}  // namespace test_output

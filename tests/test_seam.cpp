@@ -8,6 +8,7 @@
 
 #include "morpheus/control/controller.hpp"
 #include "test_util.hpp"
+namespace test_seam {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus;
 
@@ -199,4 +200,4 @@ TEST(ContinuousRotation, PitchingBackFromUpsideDown) {
     EXPECT_LE(f.final_ep, 1e-2);
   }
 }
-
+}  // namespace test_seam

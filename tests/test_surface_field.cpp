@@ -24,6 +24,7 @@
 
 #include "cli_util.hpp"
 #include "morpheus/control/surface_field.hpp"
+namespace test_surface_field {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus;
 using namespace morpheus::test;
@@ -498,3 +499,4 @@ TEST(SurfaceField, BadMeshSurfacesAreRefusedAtLoad) {
   EXPECT_EQ(res.code, 2) << res.output;
   EXPECT_TRUE(contains(res.output, "behind the mesh's surface")) << res.output;
 }
+}  // namespace test_surface_field

@@ -19,6 +19,7 @@
 #include "morpheus/control/trajectory.hpp"
 #include "test_util.hpp"
 #include "trajectory_cases.hpp"
+namespace test_trajectory {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus;
 using morpheus::test::kCorkscrew;
@@ -433,3 +434,4 @@ TEST(TrajectoryClosedLoop, CorkscrewLookAtKeepsPsiWithinTheHoldBound) {
   EXPECT_LE(max_psi, psi_bound);
   EXPECT_LT(psi_bound, 0.0035 * 1e-3);  // far inside the paper's figure
 }
+}  // namespace test_trajectory

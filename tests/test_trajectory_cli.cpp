@@ -14,6 +14,7 @@
 namespace fs = std::filesystem;
 
 #include "cli_util.hpp"
+namespace test_trajectory_cli {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus::test;
 
@@ -102,3 +103,4 @@ INSTANTIATE_TEST_SUITE_P(Segments, TrajectoryCli, ::testing::ValuesIn(kCases),
                          [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
 }  // namespace
+}  // namespace test_trajectory_cli

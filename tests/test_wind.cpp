@@ -13,8 +13,10 @@
 #include "morpheus/scenario/scenario.hpp"
 #include "morpheus/scenario/wind_yaml.hpp"
 #include "morpheus/sim/simulation.hpp"
+namespace test_wind {  // the file's own names (the tests compile in unity batches)
 
-namespace morpheus {
+using namespace morpheus;
+
 namespace {
 
 using cd = std::complex<double>;
@@ -419,4 +421,4 @@ TEST(Wind, BadInputNamesWhereAndWhat) {
 }
 
 }  // namespace
-}  // namespace morpheus
+}  // namespace test_wind

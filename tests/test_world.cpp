@@ -15,6 +15,7 @@
 #include "morpheus/io/yaml_reader.hpp"
 #include "morpheus/world/mesh.hpp"
 #include "morpheus/world/world.hpp"
+namespace test_world {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus;
 
@@ -841,3 +842,4 @@ TEST(WorldMesh, BadFilesAreInputErrorsNamingWhereAndFile) {
   expectInputError(dir.write("points.gltf", gltf({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, 0)), "no triangles");
   expectInputError(dir.path.string(), "not a supported mesh format");
 }
+}  // namespace test_world

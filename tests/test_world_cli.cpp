@@ -29,6 +29,7 @@
 namespace fs = std::filesystem;
 
 #include "cli_util.hpp"
+namespace test_world_cli {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus::test;
 
@@ -300,3 +301,4 @@ TEST(WorldExpect, WindowJudgesOnlyItsSamples) {
   const auto [fin, fj] = run("{final_px: {max: 0.001, min: -0.001, from: 1, to: 3.9}}");
   EXPECT_EQ(fin.code, 0) << fin.output;
 }
+}  // namespace test_world_cli

@@ -28,6 +28,7 @@ using namespace morpheus;
 using Eigen::Vector3d;
 
 #include "cli_util.hpp"
+namespace test_world_composition {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus::test;
 
@@ -540,3 +541,4 @@ TEST(WorldCoherence, SameClearanceAsAFreshQuery) {
   EXPECT_GT(pruned_cases, 100);  // many queries near the post, where the pairs compete
   std::printf("%d queries compared, %d within 0.3 m of the world\n", queries, pruned_cases);
 }
+}  // namespace test_world_composition

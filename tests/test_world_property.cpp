@@ -28,6 +28,7 @@
 #include "morpheus/integrate/integrator.hpp"
 #include "morpheus/model/dynamics.hpp"
 #include "morpheus/world/world.hpp"
+namespace test_world_property {  // the file's own names (the tests compile in unity batches)
 
 using namespace morpheus;
 using Eigen::Vector3d;
@@ -492,3 +493,4 @@ TEST(WorldProperty, EveryCollisionReportedOverComposedWorlds) {
               fig.worst_lead);
   EXPECT_GT(fig.brute_collisions, n / 10);
 }
+}  // namespace test_world_property

@@ -15,6 +15,7 @@
 #include <functional>
 #include <string>
 #include <vector>
+namespace test_yaml_reader {  // the file's own names (the tests compile in unity batches)
 
 namespace fs = std::filesystem;
 using morpheus::InputError;
@@ -540,3 +541,4 @@ TEST_F(YamlLoadFile, TabInIndentationIsNamed) {
   // A tab after the value is not indentation.
   EXPECT_EQ(morpheus::loadYamlFile(write("ok.yaml", "a: 1\t# x\n"))["a"].as<int>(), 1);
 }
+}  // namespace test_yaml_reader
