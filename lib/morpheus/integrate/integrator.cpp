@@ -96,6 +96,75 @@ struct ServoEvents {
   }
 };
 
+// Contact events located by the integrator itself after every internal step (ARKODE): the
+// event functions at the step's end against their values at its start, and at a sign change
+// the earliest zero on the solver's dense output by the Illinois variant of regula falsi (as
+// the RK4 path does on its one-step map). SUNDIALS's own root finding checks and interpolates
+// at both ends of every step and every call (its rootfinding was 15 % of the water tower's
+// instructions); here a step without an event costs one evaluation of the event functions.
+struct ContactWatch {
+  double g_lo[kNumContactEvents] = {};  // the event functions at the start of the current step
+  N_Vector y_event = nullptr;           // work vector (owned by the solver's struct)
+};
+
+namespace {
+// Contact event function i changed sign from a to b in the direction it is watched (the gaps and
+// the force zeros both ways, the validity ball only when the tip leaves it).
+inline bool contactCrossed(int i, double a, double b) {
+  const bool down = a > 0.0 && b <= 0.0, up = a < 0.0 && b >= 0.0;
+  return contactEventKind(i) == 2 ? down : (down || up);
+}
+
+// After a step [t_lo, t_hi] that left y, with w.g_lo the functions at t_lo: if a function crossed
+// zero, find the earliest zero (the far side of it, to 4 ulp of t), put the state there into y,
+// move t_hi to it and set found[i] (+1 rising, -1 falling, else 0) for every function crossed by
+// then; return true. events(t, y, g) evaluates the functions, dky(t, out) the dense output.
+template <class Events, class Dky>
+bool locateContactEvent(ContactWatch& w, double t_lo, double& t_hi, double* y, int n, Events events, Dky dky,
+                        int* found) {
+  double g_hi[kNumContactEvents], gm[kNumContactEvents];
+  events(t_hi, y, g_hi);
+  double* ye = N_VGetArrayPointer(w.y_event);
+  double t_best = INFINITY;
+  for (int i = 0; i < kNumContactEvents; ++i) {
+    if (!contactCrossed(i, w.g_lo[i], g_hi[i])) continue;
+    double lo = t_lo, hi = t_hi, f_lo = w.g_lo[i], f_hi = g_hi[i];
+    int side = 0;  // Illinois: the end kept twice in a row has its value halved
+    for (int it = 0; it < 100 && hi - lo > 4.0 * DBL_EPSILON * std::max(std::abs(t_hi), 1.0); ++it) {
+      double tm = hi - f_hi * (hi - lo) / (f_hi - f_lo);
+      if (!(tm > lo && tm < hi)) tm = 0.5 * (lo + hi);
+      if (dky(tm, w.y_event) != 0) break;
+      events(tm, ye, gm);
+      if (contactCrossed(i, w.g_lo[i], gm[i])) {
+        hi = tm;
+        f_hi = gm[i];
+        if (side == -1) f_lo *= 0.5;
+        side = -1;
+      } else {
+        lo = tm;
+        f_lo = gm[i];
+        if (side == 1) f_hi *= 0.5;
+        side = 1;
+      }
+    }
+    t_best = std::min(t_best, hi);
+  }
+  if (!(t_best < INFINITY)) {
+    std::copy(g_hi, g_hi + kNumContactEvents, w.g_lo);
+    return false;
+  }
+  if (t_best < t_hi && dky(t_best, w.y_event) == 0) {
+    std::copy(ye, ye + n, y);
+    t_hi = t_best;
+    events(t_hi, y, g_hi);
+  }
+  for (int i = 0; i < kNumContactEvents; ++i) {
+    found[i] = contactCrossed(i, w.g_lo[i], g_hi[i]) ? (g_hi[i] > w.g_lo[i] ? 1 : -1) : 0;
+  }
+  return true;
+}
+}  // namespace
+
 // What CVODE's and ARKODE's callbacks share (one path for both solvers): the right-hand side of
 // whichever state is integrated, the contact event functions, the error weights, the
 // finite-difference Jacobian, the stop request and the error text. The solvers' user data is
@@ -134,14 +203,17 @@ struct SolverCallbacks {
     self->eval(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
     return 0;
   }
+  // The contact event functions at (t, y) of whichever state the solver integrates.
+  void contactEvents(double t, const double* y, double* g) const {
+    if (reduced) {
+      reducedContactEvents(*model, flow, t, y, *patch, g);
+    } else {
+      contactEventsAt(*model, *patch, y, g);
+    }
+  }
   // The contact events (only registered while contact acts).
   static int rootFn(sunrealtype t, N_Vector y, sunrealtype* g, void* user_data) {
-    const SolverCallbacks* self = of(user_data);
-    if (self->reduced) {
-      reducedContactEvents(*self->model, self->flow, t, N_VGetArrayPointer(y), *self->patch, g);
-    } else {
-      contactEventsAt(*self->model, *self->patch, N_VGetArrayPointer(y), g);
-    }
+    of(user_data)->contactEvents(t, N_VGetArrayPointer(y), g);
     return 0;
   }
   static int ewtFn(N_Vector y, N_Vector ewt, void* user_data) {
@@ -211,10 +283,18 @@ struct Integrator::Erk : SolverCallbacks {
   N_Vector y = nullptr;
   void* mem = nullptr;
   ServoEvents events;    // second-order servos: their constraint events
+  ContactWatch contact;  // contact: its events (not ARKODE's root finding)
   double h_next = 0.0;  // s, the step the previous tick would have taken next
   long base_steps = 0, base_rhs = 0, base_etf = 0;  // ARKODE's counters after the previous tick
+  // Continuing across a tick (as Cvode): ARKODE's state ends at t_last with the full state
+  // x_last (reduced only), and nothing has changed the right-hand side since.
+  StateVector x_last;
+  Eigen::Vector3d wind_last = Eigen::Vector3d::Zero();
+  double t_last = 0.0;
+  bool initialized = false;
   ~Erk() {
     if (mem) ERKStepFree(&mem);
+    if (contact.y_event) N_VDestroy(contact.y_event);
     if (events.y_event) N_VDestroy(events.y_event);
     if (y) N_VDestroy(y);
     if (ctx) SUNContext_Free(&ctx);
@@ -249,6 +329,7 @@ Integrator::Integrator(const Model& model, const IntegratorConfig& config) : mod
     stats_.exact_actuators = e.reduced;
     createContextAndVector(e.ctx, e.y, e.reduced ? ridx::kSize : idx::kSize, config_.fast_vector_ops);
     if (hasServoConstraints(model_)) e.events.y_event = N_VClone(e.y);
+    e.contact.y_event = N_VClone(e.y);
     e.mem = ERKStepCreate(&SolverCallbacks::rhsFn, 0.0, e.y, e.ctx);
     if (!e.mem) throw std::runtime_error("ERKStepCreate failed");
     check(ERKStepSetErrHandlerFn(e.mem, &SolverCallbacks::errFn, e.userData()), "ERKStepSetErrHandlerFn");
@@ -329,24 +410,24 @@ void Integrator::setContactSurface(const ContactSurface* surface) {
     if (on) check(CVodeSetNoInactiveRootWarn(cvode_->mem), "CVodeSetNoInactiveRootWarn");
     cvode_->initialized = false;  // the right-hand side changed: restart at the next tick
   }
-  if (erk_) {
+  if (erk_) {  // its events are located by advanceErk (ContactWatch)
+    erk_->initialized = false;
     erk_->patch = on ? &patch_ : nullptr;
-    check(ERKStepRootInit(erk_->mem, n, on ? &SolverCallbacks::rootFn : nullptr), "ERKStepRootInit");
-    if (on) check(ERKStepSetRootDirection(erk_->mem, dirs), "ERKStepSetRootDirection");
-    if (on) check(ERKStepSetNoInactiveRootWarn(erk_->mem), "ERKStepSetNoInactiveRootWarn");
   }
 }
 
 void Integrator::restartNextTick() {
   if (cvode_) cvode_->initialized = false;
+  if (erk_) erk_->initialized = false;
 }
 
 const ContactPatch* Integrator::contactPatch() const { return contactOn() ? &patch_ : nullptr; }
 
 bool Integrator::updateContactPatch(const StateVector& x) {
   if (!refreshPatchIfOutside(x.data())) return false;
-  // A new patch changes the right-hand side: CVODE restarts at the next tick.
+  // A new patch changes the right-hand side: CVODE and ARKODE restart at the next tick.
   if (cvode_) cvode_->initialized = false;
+  if (erk_) erk_->initialized = false;
   return true;
 }
 
@@ -378,7 +459,7 @@ void Integrator::onSolverRoots(double t, const double* y, void* mem, int (*root_
 }
 
 bool Integrator::keepsHistoryAcrossInputChanges() const {
-  return cvode_ && cvode_->reduced && config_.continue_history;
+  return ((cvode_ && cvode_->reduced) || (erk_ && erk_->reduced)) && config_.continue_history;
 }
 
 bool Integrator::advance(double t0, double t1, const ActuatorCommand& cmd, StateVector& x) {
@@ -437,13 +518,6 @@ bool Integrator::advanceRk4(double t0, double t1, const ActuatorCommand& cmd, St
   return true;
 }
 
-namespace {
-// Contact event function i changed sign from a to b in the direction it is watched.
-inline bool contactCrossed(int i, double a, double b) {
-  const bool down = a > 0.0 && b <= 0.0, up = a < 0.0 && b >= 0.0;
-  return rootDirection(i) < 0 ? down : (down || up);
-}
-}  // namespace
 
 // One RK4 step [t, t + h] that stops at the contact events: when an event function changes sign
 // over the step, the zero is located on the one-step map tau -> RK4(x0, tau) (the same map RK4
@@ -638,37 +712,63 @@ void Integrator::addCvodeStats() {
 
 bool Integrator::advanceErk(double t0, double t1, const ActuatorCommand& cmd, StateVector& x) {
   Erk& e = *erk_;
-  e.cmd = cmd;
   double* y = N_VGetArrayPointer(e.y);
-  if (e.reduced) {
-    e.flow.begin(model_, cmd, x.data(), t0);
-    toReduced(model_, x.data(), y);
-  } else {
-    for (int k = 0; k < idx::kSize; ++k) y[k] = x[k];
+  // With exact actuators the body right-hand side is continuous across a tick boundary whatever
+  // the new command (actuator_flow.hpp): when the state is the one the last tick returned (and
+  // the patch and the held wind are unchanged) ARKODE continues from its own state, keeping its
+  // step-size controller and the first-same-as-last stage of Dormand-Prince (one RHS evaluation
+  // per tick fewer than a reset). Otherwise it is reset at t0.
+  bool same_state = e.reduced && config_.continue_history && e.initialized && t0 == e.t_last;
+  for (int k = 0; same_state && k < idx::kSize; ++k) same_state = e.x_last[k] == x[k];
+  if (model_.wind_W) {
+    same_state = same_state && *model_.wind_W == e.wind_last;
+    e.wind_last = *model_.wind_W;
   }
-  int flag = ERKStepReset(e.mem, t0, e.y);  // keeps every option; the counters run on
-  ++stats_.restarts;
-  if (flag == ARK_SUCCESS && e.h_next > 0.0) flag = ERKStepSetInitStep(e.mem, std::min(e.h_next, t1 - t0));
+  e.cmd = cmd;
+  if (e.reduced) e.flow.begin(model_, cmd, x.data(), t0);
+  int flag = ARK_SUCCESS;
+  if (!same_state) {
+    if (e.reduced) {
+      toReduced(model_, x.data(), y);
+    } else {
+      for (int k = 0; k < idx::kSize; ++k) y[k] = x[k];
+    }
+    flag = ERKStepReset(e.mem, t0, e.y);  // keeps every option; the counters run on
+    ++stats_.restarts;
+    if (flag == ARK_SUCCESS && e.h_next > 0.0) flag = ERKStepSetInitStep(e.mem, std::min(e.h_next, t1 - t0));
+    e.initialized = true;
+  }
   if (flag == ARK_SUCCESS) flag = ERKStepSetStopTime(e.mem, t1);
   sunrealtype t = t0;
   const bool events = e.events.y_event != nullptr;
+  const bool contact = contactOn();
   if (events) e.events.start(model_, y);
+  const auto contact_events = [&e](double s, const double* ys, double* g) { e.contactEvents(s, ys, g); };
+  if (contact) contact_events(t, y, e.contact.g_lo);
   const int n = e.reduced ? ridx::kSize : idx::kSize;
   while (flag >= 0 && t < t1) {
     const double t_lo = t;
-    flag = ERKStepEvolve(e.mem, t1, e.y, &t, events ? ARK_ONE_STEP : ARK_NORMAL);
+    flag = ERKStepEvolve(e.mem, t1, e.y, &t, events || contact ? ARK_ONE_STEP : ARK_NORMAL);
     const auto dky = [&e](double s, N_Vector out) { return ERKStepGetDky(e.mem, s, 0, out); };
-    // A second-order servo met a constraint within the step, or a contact event function a
-    // zero: restart there (as with CVODE).
+    // A contact event function crossed zero within the step (the state moved to the earliest
+    // zero), or a second-order servo met a constraint (before it: the contact event is found
+    // again after the restart there): restart there (as with CVODE).
+    int found[kNumContactEvents] = {};
+    bool root = flag >= 0 && contact && locateContactEvent(e.contact, t_lo, t, y, n, contact_events, dky, found);
     const bool hit = flag >= 0 && events && e.events.afterStep(model_, t_lo, t, y, n, dky);
-    const bool root = flag == ARK_ROOT_RETURN && !hit;
-    if (root) onSolverRoots(t, y, e.mem, &ERKStepGetRootInfo);
+    root = root && !hit;
+    if (root) onContactRoots(t, found, y);
+    if (contact && (hit || root)) contact_events(t, y, e.contact.g_lo);  // a new patch or a moved state
     if ((hit || root) && t < t1) {
       flag = ERKStepReset(e.mem, t, e.y);
       if (flag == ARK_SUCCESS) flag = ERKStepSetStopTime(e.mem, t1);
       ++stats_.restarts;
+    } else if (hit || root) {
+      e.initialized = false;  // projected or refreshed at t1: the next tick resets
     }
   }
+  e.t_last = t1;
+  if (flag < 0) e.initialized = false;
   // Add this tick's work, whether or not the reset zeroed ARKODE's counters.
   auto add = [](long now, long& base, long& total) {
     total += now >= base ? now - base : now;
@@ -693,6 +793,7 @@ bool Integrator::advanceErk(double t0, double t1, const ActuatorCommand& cmd, St
   }
   if (e.reduced) {
     fromReduced(model_, e.flow, t1, y, x.data());
+    e.x_last = x;
   } else {
     for (int k = 0; k < idx::kSize; ++k) x[k] = y[k];
     projectServoStates(model_, x.data());
