@@ -341,6 +341,12 @@ Integrator::Integrator(const Model& model, const IntegratorConfig& config) : mod
     }
     check(ERKStepSetUserData(e.mem, e.userData()), "ERKStepSetUserData");
     check(ERKStepSetTableNum(e.mem, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum");
+    // Cubic Hermite dense output (from the values and derivatives at a step's two ends, which
+    // Dormand-Prince has: first same as last) instead of ARKODE's default quartic, which costs a
+    // right-hand-side evaluation inside the step at every call: ARKODE interpolates at every
+    // stop time (every tick) even when the step ends there. The dense output serves the contact
+    // and servo events' location (their tests hold to the same tolerances).
+    check(ERKStepSetInterpolantDegree(e.mem, 3), "ERKStepSetInterpolantDegree");
     check(ERKStepSetMaxNumSteps(e.mem, config_.max_steps), "ERKStepSetMaxNumSteps");
     if (config_.max_step > 0.0) check(ERKStepSetMaxStep(e.mem, config_.max_step), "ERKStepSetMaxStep");
     return;
