@@ -540,3 +540,71 @@ TEST(WorldCoherence, SameClearanceAsAFreshQuery) {
   EXPECT_GT(pruned_cases, 100);  // many queries near the post, where the pairs compete
   std::printf("%d queries compared, %d within 0.3 m of the world\n", queries, pruned_cases);
 }
+
+// The collision watch and the log sample share their tip-excluded clearance at a tick's state
+// (Simulation::sampleClearance): along a random walk round the lamp post and a crate, sampled at
+// every 10th check,
+// whenever the watch's last check ended with an exact query (exactAt) it is the clearance a fresh
+// world gives at that state (distance to rounding, part, object); otherwise the sample's own query,
+// handed to the watch (knownAt), becomes its bound. The bound never exceeds the true clearance,
+// so no later collision is missed; at any other state exactAt declines.
+TEST(WorldCoherence, CollisionWatchSharesItsExactClearance) {
+  VehicleParams v;
+  WorldConfig cfg;
+  MeshPlacement post;
+  post.name = "lamp_post";
+  post.mesh = std::make_shared<const TriangleMesh>(loadMesh((kSourceDir / "meshes" / "lamp_post.glb").string(), "test"));
+  cfg.meshes.push_back(post);
+  cfg.primitives.push_back(boxAt("crate", Vector3d(0.9, 0.4, 0.3), Vector3d(0.4, 0.4, 0.6)));
+  World w(cfg, v), fresh(cfg, v);
+  CollisionWatch watch;
+  std::mt19937 rng(4242);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  StateVector x = bodyState(Vector3d(0.8, 0.3, 1.1), Vector3d::Zero());
+  int shared = 0, handed = 0;
+  for (int k = 0; k < 3000; ++k) {
+    StateVector y = x;
+    const double step = k % 500 < 250 ? 5e-3 : 3e-2;
+    y.segment<3>(idx::kP) += step * Vector3d(u(rng), u(rng), u(rng));
+    const Vector3d p = y.segment<3>(idx::kP);
+    // over the crate's top (z 0.6 m) and beside the post
+    if ((p - Vector3d(0.8, 0.3, 0.95)).cwiseAbs().maxCoeff() > 0.3) y.segment<3>(idx::kP) = x.segment<3>(idx::kP);
+    SweepResult sw;
+    if (watch.check(w, y, sw)) {  // touching: start again above
+      x = bodyState(Vector3d(0.8, 0.3, 1.1), Vector3d::Zero());
+      watch = CollisionWatch();
+      continue;
+    }
+    ClearanceResult truth;
+    fresh.forgetCoherence();
+    fresh.clearance(y, true, truth);
+    ClearanceResult a;
+    if (k % 10 != 0) {  // a log sample at every 10th tick
+      ASSERT_LE(watch.lowerBound(), truth.distance + 1e-12) << k;
+      x = y;
+      continue;
+    }
+    if (watch.exactAt(y, a)) {
+      ++shared;
+      ASSERT_NEAR(a.distance, truth.distance, 1e-12) << k;
+      ASSERT_EQ(a.part, truth.part) << k;
+      ASSERT_EQ(a.object, truth.object) << k;
+    } else {
+      ++handed;
+      w.clearance(y, true, a);
+      watch.knownAt(y, a);
+      ASSERT_NEAR(watch.lowerBound(), truth.distance, 1e-12) << k;
+      ClearanceResult b;
+      ASSERT_TRUE(watch.exactAt(y, b));
+      EXPECT_EQ(b.distance, a.distance);
+    }
+    ASSERT_LE(watch.lowerBound(), truth.distance + 1e-12) << k;
+    StateVector other = y;
+    other[idx::kP] += 1e-9;
+    ASSERT_FALSE(watch.exactAt(other, a));
+    x = y;
+  }
+  EXPECT_GT(shared, 10);  // both paths exercised
+  EXPECT_GT(handed, 100);
+  std::printf("%d samples shared from the watch, %d handed to it\n", shared, handed);
+}

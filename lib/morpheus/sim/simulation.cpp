@@ -201,7 +201,13 @@ void Simulation::sampleCamera() {
 }
 
 void Simulation::sampleClearance() {
-  if (world_) world_->clearance(x_, contact_.in_contact, clearance_);
+  if (!world_) return;
+  // With the tip excluded (in contact, or no tool) the query is the collision watch's at this
+  // tick's state: taken from it when it made it, else made here and handed to it as its bound.
+  const bool excluded = contact_.in_contact || !world_->hasToolTip();
+  if (excluded && watch_.exactAt(x_, clearance_)) return;
+  world_->clearance(x_, contact_.in_contact, clearance_);
+  if (excluded) watch_.knownAt(x_, clearance_);
 }
 
 bool Simulation::watchCollisions() {

@@ -169,4 +169,6 @@ const std::vector<std::string>& World::objectNames() const { return impl_->names
 long World::triangleCount(int object) const { return impl_->objects.at(object).triangles; }
 Eigen::AlignedBox3d World::boundsW(int object) const { return impl_->objects.at(object).box_W; }
 
+bool World::hasToolTip() const { return impl_->parts[kPartToolTip].active; }
+
 }  // namespace morpheus

@@ -93,6 +93,7 @@ struct SweepResult {
   double fraction = 1.0;       // where along the motion the collision was found (0: x0, 1: x1)
   int part = -1, object = -1;  // the colliding part and object
   double end_distance = INFINITY;  // m, the parts' exact clearance at x1 (no collision)
+  ClearanceResult end;         // no collision: World::clearance(x1, true) (its distance is end_distance)
   int queries = 0;             // exact clearance queries made
 };
 
@@ -132,6 +133,9 @@ class World : public ContactSurface {
   // validity ball. No allocation.
   void refreshPatch(const Eigen::Vector3d& p_T_W, double tip_radius, ContactPatch& patch) const override;
 
+  // The vehicle has a tool tip (clearance's exclude_tip then matters).
+  bool hasToolTip() const;
+
   // World objects in order: meshes, then primitives.
   const std::vector<std::string>& objectNames() const;
   long triangleCount(int object) const;                       // 0 for primitives
@@ -155,11 +159,18 @@ class CollisionWatch {
   long queries() const { return queries_; }   // exact clearance queries made
   long sweeps() const { return sweeps_; }     // checks that needed them
   double lowerBound() const { return lower_; }  // m, of the clearance at the last state (<= 0: unknown)
+  // Sharing with other clearance queries at the state of the last check (bitwise x): the sweep's
+  // exact World::clearance(x, true) if the last check ended with one (true, into out); and
+  // World::clearance(x, true) made by someone else, which becomes the carried bound.
+  bool exactAt(const StateVector& x, ClearanceResult& out) const;
+  void knownAt(const StateVector& x, const ClearanceResult& c);
 
  private:
   bool started_ = false;
   StateVector x_last_ = StateVector::Zero();
   double lower_ = -1.0;
+  bool exact_ = false;          // last_ is World::clearance(x_last_, true)
+  ClearanceResult last_;
   long queries_ = 0, sweeps_ = 0;
 };
 

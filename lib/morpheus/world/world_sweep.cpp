@@ -15,6 +15,10 @@ Eigen::Quaterniond attitude(const StateVector& x) {
 
 // The state a fraction s along the motion x0 -> x1 (pose and gimbal angles; the rest is x0's).
 void interpolate(const StateVector& x0, const StateVector& x1, double s, StateVector& x) {
+  if (s >= 1.0) {  // the end itself, bitwise (its clearance is then the state's own)
+    x = x1;
+    return;
+  }
   x = x0;
   x.segment<3>(idx::kP) = (1.0 - s) * x0.segment<3>(idx::kP) + s * x1.segment<3>(idx::kP);
   const Eigen::Quaterniond q = attitude(x0).slerp(s, attitude(x1));
@@ -69,6 +73,7 @@ void World::sweep(const StateVector& x0, const StateVector& x1, double lower0, S
     s = D > 0.0 ? std::min(1.0, s + c.distance / D) : 1.0;
   }
   out.end_distance = c.distance;
+  out.end = c;
 }
 
 bool CollisionWatch::check(World& world, const StateVector& x, SweepResult& out) {
@@ -77,15 +82,33 @@ bool CollisionWatch::check(World& world, const StateVector& x, SweepResult& out)
   if (started_ && lower_ > D) {
     lower_ -= D;  // no part point can reach the world over this motion
     out.end_distance = lower_;
+    exact_ = false;
   } else {
     world.sweep(started_ ? x_last_ : x, x, started_ ? lower_ : -1.0, out);
     queries_ += out.queries;
     ++sweeps_;
     lower_ = out.collision ? -1.0 : out.end_distance;
+    exact_ = !out.collision;
+    if (exact_) last_ = out.end;
   }
   started_ = true;
   x_last_ = x;
   return out.collision;
+}
+
+bool CollisionWatch::exactAt(const StateVector& x, ClearanceResult& out) const {
+  if (!exact_ || x != x_last_) return false;
+  out = last_;
+  return true;
+}
+
+void CollisionWatch::knownAt(const StateVector& x, const ClearanceResult& c) {
+  if (!started_ || x != x_last_ || c.collision) return;
+  // The exact clearance at the last state: the tightest bound there (a collision there was the
+  // check's to report, and it did not).
+  lower_ = std::max(lower_, c.distance);
+  exact_ = true;
+  last_ = c;
 }
 
 }  // namespace morpheus
