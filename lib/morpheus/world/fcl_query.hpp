@@ -7,7 +7,12 @@
 // query, and the solver is FCL's own GJK (GJKSolver_indep), which works on the stack.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+#include <type_traits>
+
 #include <fcl/fcl.h>
+#include <fcl/narrowphase/detail/primitive_shape_algorithm/sphere_triangle.h>
 #include <fcl/narrowphase/detail/traversal/collision_node.h>
 #include <fcl/narrowphase/detail/traversal/traversal_recurse.h>
 
@@ -43,6 +48,44 @@ inline fcl::DistanceRequestd request() {
   return req;
 }
 
+// The mesh-shape traversal with a cheaper test before each triangle's exact (GJK) distance: the
+// shape lies in the ball of radius `ball.radius` about `X_OC`'s origin (in the mesh's frame O),
+// so no point of it is nearer a triangle than the ball's distance to the triangle
+// (|p - q| >= |c - q| - rho for p in the shape, q on the triangle, FCL's sphere-triangle
+// routine). A triangle whose ball bound is not below the best distance so far (less GJK's
+// tolerance) cannot lower it and its GJK call is skipped: the result is the traversal's without
+// the test. (A rotor disc against the lamp post's long, thin triangles: the disc's bounding
+// volume, a box round the disc, lets ~18 triangles per query through to GJK; the ball bound,
+// 0.5 mm above the disc's radius, stops most of them.)
+template <typename Shape>
+class BallBoundedNode : public fcl::detail::MeshShapeDistanceTraversalNodeOBBRSS<Shape, Solver> {
+ public:
+  fcl::Sphered ball{1.0};
+  fcl::Transform3d X_OC = fcl::Transform3d::Identity();
+  // The bounding volume's test: the ball's distance to the mesh node's RSS (a rectangle swept by
+  // a sphere; from the rectangle's nearest point) decides alone when it already prunes the node,
+  // else the larger of it and FCL's (both are lower bounds of every distance in the node).
+  double BVTesting(int b1, int b2) const override {
+    const fcl::RSSd& rss = this->model1->getBV(b1).bv.rss;
+    const Eigen::Vector3d local = rss.axis.transpose() * (X_OC.translation() - rss.To);
+    const Eigen::Vector3d off(local.x() - std::clamp(local.x(), 0.0, rss.l[0]),
+                              local.y() - std::clamp(local.y(), 0.0, rss.l[1]), local.z());
+    const double lower = off.norm() - rss.r - ball.radius;
+    if (lower >= this->result->min_distance) return lower;
+    return std::max(lower, fcl::detail::MeshShapeDistanceTraversalNodeOBBRSS<Shape, Solver>::BVTesting(b1, b2));
+  }
+  void leafTesting(int b1, int b2) const override {
+    const fcl::Triangle& t = this->tri_indices[this->model1->getBV(b1).primitiveId()];
+    double lower = -1.0;
+    if (fcl::detail::sphereTriangleDistance(ball, X_OC, this->vertices[t[0]], this->vertices[t[1]],
+                                            this->vertices[t[2]], &lower) &&
+        lower - kGjkTolerance >= this->result->min_distance) {
+      return;
+    }
+    fcl::detail::MeshShapeDistanceTraversalNodeOBBRSS<Shape, Solver>::leafTesting(b1, b2);
+  }
+};
+
 // Distance from a mesh (posed X_WO) to a shape (posed X_WP, local bounding volume bv_P), folded
 // into `result` (which may be seeded with an upper bound: the traversal then prunes every
 // bounding volume farther than it, and `result` changes only where something is nearer).
@@ -54,7 +97,13 @@ void meshShapeDistance(const fcl::BVHModel<fcl::OBBRSSd>& mesh, const fcl::Trans
                        const fcl::DistanceRequestd& req, fcl::DistanceResultd& result) {
   if (req.isSatisfied(result)) return;
   const double before = result.min_distance;
-  fcl::detail::MeshShapeDistanceTraversalNodeOBBRSS<Shape, Solver> node;
+  // Cylinders (the rotor discs, the tool rod): the ball about the centre through the rims.
+  constexpr bool kBall = std::is_same_v<Shape, fcl::Cylinderd>;
+  std::conditional_t<kBall, BallBoundedNode<Shape>, fcl::detail::MeshShapeDistanceTraversalNodeOBBRSS<Shape, Solver>> node;
+  if constexpr (kBall) {
+    node.ball.radius = std::hypot(shape.radius, shape.lz / 2);
+    node.X_OC.translation() = X_WO.inverse(Eigen::Isometry) * X_WP.translation();
+  }
   node.request = req;
   node.result = &result;
   node.model1 = &mesh;
