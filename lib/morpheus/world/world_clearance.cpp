@@ -83,11 +83,13 @@ void World::Impl::poseParts(const StateVector& x) {
 // The distance from a part to an object if below `best` (else `best`), into r (points in W:
 // nearest_points[0] on the object, [1] on the part). Intersecting FCL pairs give 0 (FCL's
 // distance is unsigned); the half-space gives the signed distance.
-double World::Impl::exactDistance(int part_id, int object_id, double best, fcl::DistanceResultd& r) const {
+double World::Impl::exactDistance(int part_id, int object_id, double best, fcl::DistanceResultd& r,
+                                  double* lower) const {
   const WorldObject& o = objects[object_id];
   const Part& part = parts[part_id];
   r.clear();
   r.min_distance = best;
+  double mesh_lower = -kWorldInf;
   if (o.kind == WorldObject::Kind::kPlane) {
     const Eigen::Vector3d n = o.X_WO.linear().col(2);
     const Eigen::Vector3d s = supportAgainst(part, n);
@@ -97,16 +99,17 @@ double World::Impl::exactDistance(int part_id, int object_id, double best, fcl::
       r.nearest_points[0] = s - d * n;
       r.nearest_points[1] = s;
     }
+    if (lower) *lower = d;  // exact (signed)
     return r.min_distance;
   }
   if (o.kind == WorldObject::Kind::kMesh) {
     if (part.kind == 0)
-      fclq::meshShapeDistance(*o.bvh, o.X_WO, body, part.bv_P, part.X_WP, solver, request, r);
+      fclq::meshShapeDistance(*o.bvh, o.X_WO, body, part.bv_P, part.X_WP, solver, request, r, &mesh_lower);
     else if (part.kind == 1)
       fclq::meshShapeDistance(*o.bvh, o.X_WO, *static_cast<const fcl::Cylinderd*>(part.shape), part.bv_P, part.X_WP,
-                              solver, request, r);
+                              solver, request, r, &mesh_lower);
     else
-      fclq::meshShapeDistance(*o.bvh, o.X_WO, tip, part.bv_P, part.X_WP, solver, request, r);
+      fclq::meshShapeDistance(*o.bvh, o.X_WO, tip, part.bv_P, part.X_WP, solver, request, r, &mesh_lower);
   } else {
     fcl::distance(o.shape.get(), o.X_WO, part.shape, part.X_WP, request, r);
   }
@@ -114,6 +117,7 @@ double World::Impl::exactDistance(int part_id, int object_id, double best, fcl::
     r.min_distance = 0.0;
     r.nearest_points[0] = r.nearest_points[1] = part.X_WP.translation();
   }
+  if (lower) *lower = std::max(r.min_distance, mesh_lower);
   return r.min_distance;
 }
 
@@ -157,7 +161,7 @@ void World::forgetCoherence() { impl_->coherent = false; }
 // The exact queries over the sorted pairs, each seeded with the best distance so far (FCL prunes
 // what cannot beat it), until the next lower bound is above the best. Records each pair's lower
 // bound at this state (exact where computed) for the next query.
-void World::Impl::searchPairs(std::size_t n, double seed, double margin, ClearanceResult& out) {
+void World::Impl::searchPairs(std::size_t n, double seed, ClearanceResult& out) {
   Impl& w = *this;
   out.distance = seed;
   out.part = -1;
@@ -165,8 +169,10 @@ void World::Impl::searchPairs(std::size_t n, double seed, double margin, Clearan
   fcl::DistanceResultd r;
   std::size_t i = 0;
   for (; i < n && w.pairs[i].lower <= out.distance; ++i) {
-    const double d = w.exactDistance(w.pairs[i].part, w.pairs[i].object, out.distance + margin, r);
-    w.pair_lower[w.pairs[i].part * no + w.pairs[i].object] = d;  // exact, or the seed below it
+    double lower = 0.0;
+    const double d = w.exactDistance(w.pairs[i].part, w.pairs[i].object, out.distance, r, &lower);
+    // exact, or (meshes) the traversal's frontier, or the seed below it
+    w.pair_lower[w.pairs[i].part * no + w.pairs[i].object] = std::max(d, lower);
     if (d < out.distance) {
       out.distance = d;
       out.part = w.pairs[i].part;
@@ -177,10 +183,6 @@ void World::Impl::searchPairs(std::size_t n, double seed, double margin, Clearan
   }
   for (; i < n; ++i) w.pair_lower[w.pairs[i].part * no + w.pairs[i].object] = w.pairs[i].lower;
 }
-
-// The cap of a pair's exact query above the best distance so far, in motions since the last
-// query (World::clearance).
-constexpr double kCapMotions = 4.0;
 
 void World::clearance(const StateVector& x, bool exclude_tip, ClearanceResult& out) {
   Impl& w = *impl_;
@@ -204,13 +206,8 @@ void World::clearance(const StateVector& x, bool exclude_tip, ClearanceResult& o
   // The least pair distance is at most the last one plus the motion (with a margin for rounding;
   // should nothing come below it, the search runs again from the plain seed).
   const double near = w.coherent && std::isfinite(w.best_exact) ? (w.best_exact + moved) * (1.0 + 1e-9) + 1e-9 : kWorldInf;
-  // Each pair's exact query is capped a few motions above the best so far (not at it): a pair
-  // that cannot beat the best then leaves its exact distance, or that cap, as its bound, which
-  // keeps it out of the next few queries (a bound equal to the best was spent by the next motion
-  // and the pair queried again at every sample; water tower: 2.7 pair queries per clearance fewer).
-  const double margin = w.coherent ? kCapMotions * moved : 0.0;
-  w.searchPairs(n, std::min(seed, near), margin, out);
-  if (out.part < 0 && near < seed) w.searchPairs(n, seed, margin, out);
+  w.searchPairs(n, std::min(seed, near), out);
+  if (out.part < 0 && near < seed) w.searchPairs(n, seed, out);
   w.best_exact = out.part >= 0 ? out.distance : kWorldInf;
   w.coherent = true;
   w.x_coherent = x;

@@ -86,9 +86,11 @@ struct World::Impl {
   void addPrimitive(const Primitive& p);
   void buildParts(const VehicleParams& v);
   void poseParts(const StateVector& x);
-  double exactDistance(int part, int object, double best, fcl::DistanceResultd& r) const;
+  // The pair's distance if below best (else best); *lower (if given): a lower bound of it (exact,
+  // or a mesh traversal's frontier).
+  double exactDistance(int part, int object, double best, fcl::DistanceResultd& r, double* lower = nullptr) const;
   std::size_t sortPairs(const Eigen::Vector3d& p_ref, double d_ref, double moved);
-  void searchPairs(std::size_t n, double seed, double margin, ClearanceResult& out);
+  void searchPairs(std::size_t n, double seed, ClearanceResult& out);
   void tipClearance(const PointHit& hit, ClearanceResult& out) const;
   void pointQuery(const Eigen::Vector3d& p_W, PointHit& hit) const;
   void pointToObject(const Eigen::Vector3d& p_W, int object, PointHit& hit) const;
