@@ -21,6 +21,7 @@
 
 #include "morpheus/integrate/integrator.hpp"
 #include "morpheus/model/dynamics.hpp"
+#include "morpheus/world/fcl_query.hpp"
 #include "morpheus/world/world.hpp"
 
 namespace fs = std::filesystem;
@@ -607,4 +608,92 @@ TEST(WorldCoherence, CollisionWatchSharesItsExactClearance) {
   EXPECT_GT(shared, 10);  // both paths exercised
   EXPECT_GT(handed, 100);
   std::printf("%d samples shared from the watch, %d handed to it\n", shared, handed);
+}
+
+// The mesh traversal's own bounds (fcl_query.hpp BoundedNode): a rotor-sized disc (and a long rod)
+// at random poses 2 mm to 1 m from the lamp post's sliver triangles and a 64-sided tank, each
+// query seeded at random above or below the true distance. The ball tests skip GJK calls and RSS
+// tests, never a nearer triangle: the result is FCL's plain traversal's (distance to 1e-12 m when
+// below the seed, else the seed kept); and the frontier returned bounds the true distance from
+// below (the exact distance when the seed was beaten).
+TEST(WorldCoherence, BoundedTraversalIsFclsAndItsFrontierABound) {
+  std::vector<std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>>> meshes;
+  const TriangleMesh post = loadMesh((kSourceDir / "meshes" / "lamp_post.glb").string(), "test");
+  TriangleMesh tank;  // radius 1 m, 2 m tall, 64 sides, open
+  for (int i = 0; i < 64; ++i) {
+    const double a = 2 * M_PI * i / 64;
+    tank.vertices.push_back(Vector3d(std::cos(a), std::sin(a), 0.0));
+    tank.vertices.push_back(Vector3d(std::cos(a), std::sin(a), 2.0));
+  }
+  for (int i = 0; i < 64; ++i) {
+    const int j = (i + 1) % 64;
+    tank.triangles.push_back(Eigen::Vector3i(2 * i, 2 * j, 2 * j + 1));
+    tank.triangles.push_back(Eigen::Vector3i(2 * i, 2 * j + 1, 2 * i + 1));
+  }
+  for (const TriangleMesh* m : {&post, static_cast<const TriangleMesh*>(&tank)}) {
+    auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+    std::vector<fcl::Vector3d> v(m->vertices.begin(), m->vertices.end());
+    std::vector<fcl::Triangle> t;
+    for (const auto& tri : m->triangles) t.emplace_back(tri[0], tri[1], tri[2]);
+    bvh->beginModel(static_cast<int>(t.size()), static_cast<int>(v.size()));
+    bvh->addSubModel(v, t);
+    bvh->endModel();
+    meshes.push_back(bvh);
+  }
+  const fclq::Solver solver = fclq::solver();
+  const fcl::DistanceRequestd req = fclq::request();
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int cases = 0, beaten = 0;
+  for (const fcl::Cylinderd& shape : {fcl::Cylinderd(0.11, 0.01), fcl::Cylinderd(0.005, 0.3)}) {
+    fcl::OBBRSSd bv_P;
+    fcl::computeBV(shape, fcl::Transform3d::Identity(), bv_P);
+    for (int m = 0; m < 2; ++m) {
+      const double r_obj = m == 0 ? 0.3 : 1.0;
+      for (int k = 0; k < 300; ++k) {
+        // a pose 2 mm .. 1 m outside the object's radius, random attitude
+        const double a = M_PI * u(rng), gap = std::pow(10.0, -2.7 + 2.7 * (u(rng) + 1.0) / 2.0);
+        const double rho = r_obj + gap + std::hypot(shape.radius, shape.lz / 2);  // outside its bounding ball
+        fcl::Transform3d X_WP = fcl::Transform3d::Identity();
+        X_WP.translation() = Vector3d(rho * std::cos(a), rho * std::sin(a), 1.0 + 0.8 * u(rng));
+        X_WP.linear() = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI * u(rng), Vector3d(u(rng), u(rng), u(rng)).normalized()))
+                            .toRotationMatrix();
+        const fcl::Transform3d X_WO = fcl::Transform3d::Identity();
+        // FCL's plain traversal, unseeded: the true distance
+        fcl::DistanceResultd plain;
+        fcl::detail::MeshShapeDistanceTraversalNodeOBBRSS<fcl::Cylinderd, fclq::Solver> node;
+        node.request = req;
+        node.result = &plain;
+        node.model1 = meshes[m].get();
+        node.tf1 = X_WO;
+        node.model2 = &shape;
+        node.tf2 = X_WP;
+        node.nsolver = &solver;
+        node.model2_bv = fclq::placeBv(bv_P, X_WP);
+        node.vertices = meshes[m]->vertices;
+        node.tri_indices = meshes[m]->tri_indices;
+        fcl::detail::distanceRecurse(&node, 0, 0, nullptr);
+        const double truth = plain.min_distance;
+        if (!(truth > 0.0)) continue;  // the post's lamp head reaches out: touching poses left out
+        const double seed = truth * (0.5 + 1.5 * (u(rng) + 1.0) / 2.0);  // 0.5 .. 2 times it
+        fcl::DistanceResultd r;
+        r.min_distance = seed;
+        double lower = 0.0;
+        fclq::meshShapeDistance(*meshes[m], X_WO, shape, bv_P, X_WP, solver, req, r, &lower);
+        ++cases;
+        if (seed > truth) {
+          ++beaten;
+          ASSERT_NEAR(r.min_distance, truth, 1e-12) << k;
+          ASSERT_NEAR(lower, truth, 1e-12) << k;
+        } else {
+          ASSERT_EQ(r.min_distance, seed) << k;
+          ASSERT_GE(lower, seed) << k;
+          ASSERT_LE(lower, truth + 1e-12) << k;
+        }
+      }
+    }
+  }
+  EXPECT_GT(cases, 1000);
+  EXPECT_GT(beaten, cases / 4);
+  EXPECT_LT(beaten, cases);
 }
