@@ -86,8 +86,9 @@ trajectory:
       points: [{t: 4.0, position: [-3.464101615138, -2.0, 5.0]}]
       attitude: {type: interpolate, rpy: [0, 0, 0.5235987755982988]}
 # In contact, CVODE Adams (the default) takes 4.1 internal steps per tick, with 42193 error-test
-# failures over the flight. ARKODE's explicit Dormand-Prince, reset at every tick, takes 1.2. It is
-# 1.5 to 1.7 times faster here and closer to the RK4 reference (docs/flights.md).
+# failures over the flight. ARKODE's explicit Dormand-Prince takes 1.45 (continuing across ticks,
+# 9.1 right-hand sides per tick). It is faster here and closer to the RK4 reference (docs/flights.md,
+# docs/world.md "Costs").
 integrator:
   method: arkode_erk
 world:

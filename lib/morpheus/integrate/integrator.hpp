@@ -8,10 +8,12 @@
 // CVODE continues its history with the new stop time (exact same solution, no order-1 restart).
 // Its counters are zeroed by every reinit, so IntegratorStats accumulates the per-tick increments. RK4 is a fixed-step
 // reference with `substeps` steps per tick. ARKODE's explicit Runge-Kutta (ERKStep, Dormand-Prince
-// 5(4)) is an option: a one-step method has no history to lose at a restart, so re-initialising
-// it at every tick costs little; each tick starts with the step size the last one ended with.
-// Tool-tip contact (setContactSurface, docs/contact.md): CVODE and ARKODE locate the contact
-// events by their own root finding and restart at each; RK4 splits a substep at the zero.
+// 5(4)) is an option: with exact actuators it continues across ticks like CVODE (no reset while
+// the state is the one it returned), else it is reset at every tick with the step size the last
+// one ended with.
+// Tool-tip contact (setContactSurface, docs/contact.md): CVODE locates the contact events by its
+// own root finding, ARKODE ERK by the integrator's check after every step (ContactWatch: Illinois
+// on the cubic Hermite dense output); both restart at each; RK4 splits a substep at the zero.
 #pragma once
 
 #include <csignal>
@@ -45,7 +47,9 @@ struct IntegratorConfig {
   int max_order = 0;
   // Keep CVODE's history across a tick boundary where nothing jumps: with exact actuators when
   // the state is the one the last tick left (whatever the command), with the full state when
-  // also the held input did not change. false restarts at every tick.
+  // also the held input did not change. ARKODE with exact actuators likewise continues (its
+  // step-size controller and Dormand-Prince's first-same-as-last stage) instead of a reset.
+  // false restarts at every tick.
   bool continue_history = true;
   // Start each restart with the first step the previous restart took instead of CVODE's
   // estimate (saves its step-size search; the error test still applies).

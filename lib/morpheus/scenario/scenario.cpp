@@ -872,7 +872,8 @@ std::vector<KeySpec> integratorKeys() {
       plain(K::kBool, "integrator.continue_history", "bool", d.integrator.continue_history ? "true" : "false",
             "keep CVODE's history across a tick boundary where nothing jumps: with exact actuators every tick "
             "whose starting state is the one the last tick left; with the full state, ticks whose held input and "
-            "state did not change. false restarts at every tick"),
+            "state did not change. ARKODE (exact actuators only) likewise continues instead of a reset. false "
+            "restarts at every tick"),
       plain(K::kBool, "integrator.reuse_initial_step", "bool", d.integrator.reuse_initial_step ? "true" : "false",
             "start each CVODE restart with the first step the previous restart took, instead of CVODE's own "
             "estimate (the error test still applies)"),
