@@ -64,9 +64,10 @@ TEST(CvodeVsRk4, OpenLoopManoeuvreAgreesWithinMicrometre) {
       EXPECT_LE(max_dp, 1e-6) << methodName(method) << " exact_actuators " << exact;
       EXPECT_EQ(tr.stats.ticks, 4000);
       EXPECT_EQ(tr.stats.exact_actuators, exact);
-      // The input changes at every tick: the full-state CVODE restarts at each, ARKODE resets at
-      // each; with exact actuators CVODE keeps one history from start to end.
-      const bool keeps = exact && method != IntegratorMethod::kArkodeErk;
+      // The input changes at every tick: the full-state CVODE restarts at each and ARKODE resets
+      // at each; with exact actuators both keep one history from start to end (ARKODE: 6 RHS
+      // evaluations per tick, Dormand-Prince's first stage the last one's).
+      const bool keeps = exact;
       EXPECT_EQ(tr.stats.restarts, keeps ? 1 : 4000) << methodName(method) << " exact_actuators " << exact;
       EXPECT_GT(tr.stats.rhs_evals, tr.stats.ticks);  // statistics accumulate across restarts
     }
