@@ -196,6 +196,53 @@ TEST(Flights, WaterTowerThroughCliAndTickByTick) {
   EXPECT_LE(maxOf(csvColumn(r.out / "trajectory.csv", "psi")), max_psi);
 }
 
+// Pressed at 8 and 10 N on every pressing segment with the contact's moment fed forward
+// (controller.contact_moment, docs/control.md "Pressing"): Psi within the paper's bound at every
+// tick (the summary's max_psi is the per-tick maximum: WaterTowerThroughCliAndTickByTick), the
+// contact kept (in contact at every tick of the band window, 95 % of the phase) and the force band
+// and the sliding error bound of the 5 N file scaled by F / 5. At 10 N all of them hold; at 8 N the
+// band's lower end is not reached (the dome's facets, docs/control.md), so it asserts contact only.
+TEST(Flights, WaterTowerPressedAt8And10NewtonsWithTheContactMoment) {
+  const int kPressing[] = {2, 3, 4, 5, 6, 7, 8};  // the segments with `press` in water_tower.yaml
+  const Scenario s5 = loadScenario((kScenarioDir / "water_tower.yaml").string());
+  for (const int i : kPressing) ASSERT_EQ(s5.trajectory.segments.at(i).press, 5.0) << i;
+  for (const double F : {8.0, 10.0}) {
+    SCOPED_TRACE(F);
+    TempDir tmp;
+    const double scale = F / 5.0;
+    std::vector<std::string> sets = {"controller.contact_moment=true",
+                                     "expect.min_normal_force.min=" + std::to_string(4.0 * scale),
+                                     "expect.max_normal_force.max=" + std::to_string(6.0 * scale),
+                                     "expect.max_ep.max=" + std::to_string(0.04 * scale)};
+    for (const int i : kPressing) sets.push_back("trajectory.segments." + std::to_string(i) + ".press=" + std::to_string(F));
+    const CliRun r = runFlight("water_tower.yaml", tmp, sets);
+    ASSERT_TRUE(r.summary.is_object()) << r.output;
+    // The flight ran to its end (at 8 N its only failed expectation is the band's lower end).
+    EXPECT_TRUE(r.summary["status"] == "ok" || r.summary["status"] == "expectation_failed") << r.output;
+    EXPECT_NEAR(r.summary["simulated_time"].get<double>(), s5.duration, 1e-9) << r.output;
+    const nlohmann::json fmin = expectation(r, "min_normal_force"), fmax = expectation(r, "max_normal_force");
+    const double psi = r.summary["metrics"]["max_psi"].get<double>();
+    std::printf("water_tower at %g N, contact moment fed forward: max Psi %.6f, contact fraction %.4f, normal force "
+                "%.3f..%.3f N, max e_p %.4f m, min clearance %.4f m\n",
+                F, psi, expectation(r, "contact_fraction")["value"].get<double>(), fmin["value"].get<double>(),
+                fmax["value"].get<double>(), expectation(r, "max_ep")["value"].get<double>(),
+                expectation(r, "min_clearance")["value"].get<double>());
+    EXPECT_LE(psi, kMaxPsi);
+    EXPECT_NEAR(fmin["min"].get<double>(), 0.8 * F, 1e-6);  // the --set reached the expectations
+    EXPECT_GE(expectation(r, "contact_fraction")["value"].get<double>(), kMinContactFraction);
+    EXPECT_GT(fmin["value"].get<double>(), 0.0);  // in contact at every tick of [7, 41] s
+    for (const char* metric : {"max_psi", "collisions", "min_clearance", "contact_fraction", "max_normal_force",
+                               "max_ep"}) {
+      EXPECT_TRUE(expectation(r, metric)["pass"].get<bool>()) << metric;
+    }
+    if (F == 10.0) {
+      EXPECT_EQ(r.code, 0) << r.output;
+      EXPECT_EQ(r.summary["status"], "ok");
+      EXPECT_TRUE(fmin["pass"].get<bool>());
+    }
+  }
+}
+
 // ---- Must show 2: the pipe -------------------------------------------------------------------------
 
 TEST(Flights, PipeClearsEveryPartAtEveryTick) {

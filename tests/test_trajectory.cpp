@@ -328,9 +328,15 @@ TEST(Pressing, LawUnchangedWithContactOffAndFeedForwardAddsExactly) {
     EXPECT_LT((u0.tau_B - ref.tau_B).norm(), 1e-12 * (1 + ref.tau_B.norm()));
     // The expected contact (docs/control.md, "Pressing"): -f_c in the force, the torque unchanged;
     // its normal part is exactly f_ff (f_c = -f_ff + friction, the friction tangential to f_ff).
-    const ExpectedContact c = expectedContact(m, d);
+    const ExpectedContact c = expectedContact(m, d, rotationWB(x));
     EXPECT_LT((u.f_B - u0.f_B + rotationWB(x).transpose() * c.f_W).norm(), 1e-12 * (1 + ref.f_B.norm()));
     EXPECT_EQ(u.tau_B, u0.tau_B);
+    // With the moment fed forward: the force the same, the torque exactly -tau_c more.
+    ControllerGains km = s.gains;
+    km.contact_moment = true;
+    const WrenchCommand um = geometricControl(m, km, x, d);
+    EXPECT_EQ(um.f_B, u.f_B);
+    EXPECT_LT((um.tau_B - u.tau_B + c.tau_B).norm(), 1e-12 * (1 + ref.tau_B.norm()));
     const double F = d.f_ff_W.norm();
     if (F > 0.0 && m.params.tool.contact.enabled) {
       const Eigen::Vector3d n = -d.f_ff_W / F;
@@ -343,15 +349,81 @@ TEST(Pressing, LawUnchangedWithContactOffAndFeedForwardAddsExactly) {
   }
 }
 
+// The expected contact wrench against the contact model itself (model/contact.hpp, an
+// independent computation): at a state in the steady slide the phase commands (the tip pressed
+// into a plane of normal n = -f_ff / F to the depth where the Hunt-Crossley force is F, moving at
+// v_d along the plane, no rotation) the model's force and moment about the centre of mass equal
+// expectedContact's, for a tilted actual attitude too (the normal force then has a moment). And
+// the sign by hand: with the tool along -n (R = R_d) the normal force passes through the centre of
+// mass (no moment) and the friction's moment |p_BC| mu F |v| / sqrt(|v|^2 + v_s^2) turns the tool
+// back against the slide (tau x a_tool along -v_t): the friction drags the tip behind.
+TEST(Pressing, ExpectedWrenchIsTheContactModelsInSteadySlide) {
+  Scenario s = closedLoop(kTower, 1.0);
+  const Model m(s.vehicle);
+  const ContactParams& cp = m.params.tool.contact;
+  ASSERT_TRUE(cp.enabled);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  auto vec = [&] { return Eigen::Vector3d(n01(rng), n01(rng), n01(rng)); };
+  const Eigen::Vector3d a_tool = cp.p_BT.normalized();
+  for (int i = 0; i < 100; ++i) {
+    DesiredState d;
+    d.R_WD = Eigen::Quaterniond(Eigen::Vector4d(vec().x(), vec().y(), vec().z(), n01(rng)).normalized()).matrix();
+    const double F = 2.0 + 10.0 * (i % 10) / 9.0;  // 2..12 N
+    d.f_ff_W = F * d.R_WD * a_tool;
+    const Eigen::Vector3d n = -d.f_ff_W / F;
+    Eigen::Vector3d v = vec();
+    v = (0.05 + 0.3 * (i % 7) / 6.0) * (v - n.dot(v) * n).normalized();  // along the plane, 5-35 cm/s
+    d.v_W = v;
+    const Eigen::Matrix3d R =
+        i % 2 == 0 ? d.R_WD : Eigen::Matrix3d(d.R_WD * Eigen::AngleAxisd(0.2, vec().normalized()).matrix());
+    const ExpectedContact c = expectedContact(m, d, R);
+    // The plane: the tip centre at r - delta above it, delta = (F / k)^(1 / e).
+    const Eigen::Vector3d p_W = vec();
+    const Eigen::Vector3d p_T = p_W + R * cp.p_BT;
+    const double delta = std::pow(F / cp.stiffness, 1.0 / cp.exponent);
+    ContactPatch patch;
+    patch.valid = true;
+    patch.radius = INFINITY;
+    patch.setPlane(p_T - (cp.tip_radius - delta) * n, n, 0);
+    ContactSample cs;
+    contactSample(cp, patch, p_W, v, R, Eigen::Vector3d::Zero(), cs);
+    ASSERT_TRUE(cs.in_contact);
+    EXPECT_NEAR(cs.normal_force, F, 1e-9 * F);
+    EXPECT_LT((cs.f_W - c.f_W).norm(), 1e-9 * F);
+    EXPECT_LT((cs.tau_B - c.tau_B).norm(), 1e-9 * F);
+    if (i % 2 == 0) {  // R = R_d: the closed form and the sign
+      const Eigen::Vector3d v_B = R.transpose() * v;
+      const double p_BC = cp.p_BT.norm() + cp.tip_radius;
+      const double mag = p_BC * cp.friction * F * v.norm() / std::hypot(v.norm(), cp.stiction_velocity);
+      EXPECT_NEAR(c.tau_B.norm(), mag, 1e-12 * mag);
+      EXPECT_NEAR(c.tau_B.dot(a_tool), 0.0, 1e-12 * mag);
+      EXPECT_LT((c.tau_B.cross(a_tool) / mag + v_B.normalized()).norm(), 1e-12);
+    }
+  }
+}
+
 // Closed loop on the tower path with ideal actuators and no world (contact off): at every tick
 // the plant obeys m e_v' = -K_p e_p - K_v e_v + f_ff and J e_w' = -K_R e_R - K_w e_w, with f_ff
 // zero outside the contact phase (where the law is the unchanged one) and 5 N along the desired
 // tool axis inside it, ramped.
+static void pressingClosedLoop(bool with_moment);
+
 TEST(Pressing, ClosedLoopErrorDynamicsWithFeedForward) {
+  for (const bool with_moment : {false, true}) {
+    SCOPED_TRACE(with_moment ? "contact moment fed forward" : "force only");
+    pressingClosedLoop(with_moment);
+  }
+}
+
+// The closed loop above, with or without the contact moment fed forward: without a world the
+// plant shows the feed-forward itself, -f_c in the force and (with_moment) -tau_c in the torque.
+static void pressingClosedLoop(bool with_moment) {
   Scenario s = closedLoop(kTower, 25.0);
+  s.gains.contact_moment = with_moment;
   Simulation sim(s);
   const Model& m = sim.model();
-  double max_f = 0, max_t = 0, max_ff_off = 0, max_ff = 0, max_dir_err = 0;
+  double max_f = 0, max_t = 0, max_ff_off = 0, max_ff = 0, max_dir_err = 0, max_tau_c = 0;
   const PressRun run = s.trajectory.press_runs.at(0);
   for (long k = 0; k < s.numTicks(); ++k) {
     ASSERT_TRUE(sim.prepareTick());
@@ -365,13 +437,14 @@ TEST(Pressing, ClosedLoopErrorDynamicsWithFeedForward) {
     const Eigen::Vector3d wB = x.segment<3>(idx::kW), wd_B = R.transpose() * d.R_WD * d.w_D;
     const Eigen::Vector3d dwd_B = -wB.cross(wd_B) + R.transpose() * d.R_WD * d.dw_D;
     // No world: no contact force, so the plant shows the feed-forward -f_c itself.
-    const ExpectedContact c = expectedContact(m, d);
+    const ExpectedContact c = expectedContact(m, d, R);
     max_f = std::max(max_f, (m.mass * (xdot.segment<3>(idx::kV) - d.a_W) + s.gains.kv.cwiseProduct(e.e_v) +
                              s.gains.kp.cwiseProduct(e.e_p) + c.f_W)
                                 .norm());
     max_t = std::max(max_t, (m.J_B * (xdot.segment<3>(idx::kW) - dwd_B) + s.gains.kR.cwiseProduct(e.e_R) +
-                             s.gains.kw.cwiseProduct(e.e_w))
+                             s.gains.kw.cwiseProduct(e.e_w) + (with_moment ? c.tau_B : Eigen::Vector3d::Zero()))
                                 .norm());
+    if (with_moment) max_tau_c = std::max(max_tau_c, c.tau_B.norm());
     const double t = sim.time();
     if (t <= run.t0 || t >= run.t1) max_ff_off = std::max(max_ff_off, d.f_ff_W.norm());
     if (t > run.t0 + run.ramp && t < run.t1 - run.ramp) {
@@ -380,7 +453,12 @@ TEST(Pressing, ClosedLoopErrorDynamicsWithFeedForward) {
     max_ff = std::max(max_ff, d.f_ff_W.norm());
     ASSERT_TRUE(sim.integrateTick());
   }
-  std::printf("pressing closed loop: residual %.1e N, %.1e N m; f_ff max %.3f N\n", max_f, max_t, max_ff);
+  std::printf("pressing closed loop: residual %.1e N, %.1e N m; f_ff max %.3f N; tau_c max %.3f N m\n", max_f,
+              max_t, max_ff, max_tau_c);
+  // The tower path slides: the friction's moment mu F |p_BC| (0.3 5 N 0.46 m = 0.69 N m) is felt.
+  if (with_moment) {
+    EXPECT_GT(max_tau_c, 0.5 * s.vehicle.tool.contact.friction * 5.0 * 0.46);
+  }
   EXPECT_LT(max_f, 1e-9);
   EXPECT_LT(max_t, 1e-9);
   EXPECT_EQ(max_ff_off, 0.0);

@@ -20,7 +20,7 @@ TrackingErrors trackingErrors(const StateVector& x, const DesiredState& d) {
   return e;
 }
 
-ExpectedContact expectedContact(const Model& m, const DesiredState& d) {
+ExpectedContact expectedContact(const Model& m, const DesiredState& d, const Eigen::Matrix3d& R) {
   ExpectedContact c;
   const ContactParams& cp = m.params.tool.contact;
   const double F = d.f_ff_W.norm();
@@ -36,6 +36,8 @@ ExpectedContact expectedContact(const Model& m, const DesiredState& d) {
   const double vs = cp.stiction_velocity;
   const Eigen::Vector3d f_t = -cp.friction * F * v_t / std::sqrt(v_t.squaredNorm() + vs * vs);
   c.f_W = F * n + f_t;
+  const Eigen::Vector3d p_BC = cp.p_BT - cp.tip_radius * (R.transpose() * n);
+  c.tau_B = p_BC.cross(R.transpose() * c.f_W);
   return c;
 }
 
@@ -45,10 +47,9 @@ WrenchCommand geometricControl(const Model& m, const ControllerGains& k, const S
   const Eigen::Matrix3d R = rotationWB(x);
   const Eigen::Vector3d w = x.segment<3>(idx::kW);
   WrenchCommand u;
-  // The contact force the pressing phase expects is cancelled: -f_c in the force (f_c = -f_ff
-  // without friction: the unchanged f_ff term). Its moment is not fed forward (docs/control.md,
-  // "Pressing": measured, it lets the normal force dip out of the water tower's band).
-  const ExpectedContact c = expectedContact(m, d);
+  // The contact the pressing phase expects is cancelled: -f_c in the force (f_c = -f_ff without
+  // friction: the unchanged f_ff term) and, with contact_moment, -tau_c in the torque.
+  const ExpectedContact c = expectedContact(m, d, R);
   const Eigen::Vector3d F_W =
       -k.kp.cwiseProduct(e.e_p) - k.kv.cwiseProduct(e.e_v) - m.mass * m.g_W + m.mass * d.a_W - c.f_W;
   u.f_B = R.transpose() * F_W;
@@ -57,6 +58,7 @@ WrenchCommand geometricControl(const Model& m, const ControllerGains& k, const S
   const Eigen::Vector3d dwd_B = RtRd * d.dw_D;
   u.tau_B = -k.kR.cwiseProduct(e.e_R) - k.kw.cwiseProduct(e.e_w) + w.cross(m.J_B * w) -
             m.J_B * (w.cross(wd_B) - dwd_B);
+  if (k.contact_moment) u.tau_B -= c.tau_B;
   if (errors_out) *errors_out = e;
   return u;
 }

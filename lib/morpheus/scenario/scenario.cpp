@@ -421,6 +421,7 @@ void readGeometric(MapReader& r, Scenario& s) {
     }
     gr.finish();
   }
+  r.boolean("contact_moment", s.gains.contact_moment);
 }
 
 void readAllocator(MapReader& top, Scenario& s) {
@@ -798,6 +799,9 @@ std::vector<KeySpec> controllerKeys() {
                        "geometric: attitude gain per body axis")),
       openBelow(vector("controller.gains.kw", "number or [3] numbers", 0.0, 1e9, "N m s", gainText(d.gains.kw),
                        "geometric: angular-rate gain per body axis")),
+      plain(K::kBool, "controller.contact_moment", "bool", d.gains.contact_moment ? "true" : "false",
+            "geometric: feed forward the expected contact's moment about the centre of mass while pressing "
+            "(docs/control.md, Pressing)"),
       plain(K::kChoice, "controller.interpolation", "`step` or `linear`", "step",
             "open_loop: `step`: a point's command holds until the next point; `linear`: interpolated, sampled at "
             "every tick"),

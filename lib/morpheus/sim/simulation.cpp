@@ -456,7 +456,8 @@ void addControllerJson(const Scenario& s, const Simulation& sim, nlohmann::json&
                      {"kp", {s.gains.kp.x(), s.gains.kp.y(), s.gains.kp.z()}},
                      {"kv", {s.gains.kv.x(), s.gains.kv.y(), s.gains.kv.z()}},
                      {"kR", {s.gains.kR.x(), s.gains.kR.y(), s.gains.kR.z()}},
-                     {"kw", {s.gains.kw.x(), s.gains.kw.y(), s.gains.kw.z()}}};
+                     {"kw", {s.gains.kw.x(), s.gains.kw.y(), s.gains.kw.z()}},
+                     {"contact_moment", s.gains.contact_moment}};
   j["allocator"] = {{"closed_form_used", s.allocator.use_closed_form && sim.allocator()->closedFormExact()},
                     {"max_arm_thrust", sim.allocator()->maxArmThrust()},
                     {"gimbal_lock_hybrid", s.allocator.gimbal_lock_hybrid},
