@@ -200,3 +200,119 @@ TEST(ContinuousRotation, PitchingBackFromUpsideDown) {
   }
 }
 
+
+// A transit that cannot finish: pitching back from upside down (PitchingBackFromUpsideDown), the
+// transit arm's alpha servo sticks where it is in the middle of its ramp (faults.events
+// servo_stuck). Two ways:
+//  - undetected (detection 1000 s): the allocation and the seam machine run as for a healthy
+//    vehicle; the ramp's command reaches the far end, the servo does not, kSettle overruns twice
+//    its budget (seamPhaseBudget: 8 servo time constants + 20 ms) and the transit is abandoned,
+//    counted and warned about (SeamState::warn, which the run prints), the arm back in the
+//    allocation at once (not excluded for the rest of the flight; not knowing of the fault, the
+//    machine may start another transit of it, abandoned in turn, and the flight is lost:
+//    the allocation drives an arm that does not move);
+//  - detected after 20 ms: the run keeps the nominal allocation with the arm held at its stuck
+//    angle (AlphaHolds: its thrust in that angle's half plane, the others carry the rest, the seam
+//    guard and the gimbal-lock blend still on) and the machine abandons the transit at the next
+//    tick (abandoned_held); the flight goes on and settles upright (final |e_p| < 1 cm).
+struct StuckTransit {
+  double t_stuck = -1.0, t_warn = -1.0, stuck_alpha = NAN, max_thrust_after = 0.0, final_ep = NAN, max_ep = 0.0;
+  int arm = -1;
+  long abandoned = 0, warnings = 0;
+  bool held = false, rejoined = false, excluded_after = false;
+};
+
+StuckTransit flyStuckTransit(const Scenario& base, double detection_delay, const StuckTransit& when) {
+  Scenario s = base;
+  FaultEvent e;
+  e.kind = FaultEvent::Kind::kServoStuck;
+  e.t = when.t_stuck;
+  e.arm = when.arm;
+  e.servo = 0;  // alpha, stuck where it is
+  e.detection_delay = detection_delay;
+  s.faults.events.push_back(e);
+  Simulation sim(s);
+  StuckTransit r = when;
+  const double dt = 1.0 / s.control_rate;
+  for (long k = 0;; ++k) {
+    EXPECT_TRUE(sim.prepareTick()) << sim.failure();
+    if (!sim.failure().empty()) break;
+    const double t = sim.time();
+    const SeamState& st = sim.seam();
+    if (st.warn) {
+      ++r.warnings;
+      if (r.t_warn < 0.0) {
+        r.t_warn = t;
+        r.held = st.abandoned_held;
+        r.rejoined = !st.excludes(r.arm);  // back in the allocation at once
+        EXPECT_EQ(st.abandoned_arm, r.arm);
+      }
+    }
+    if (t >= r.t_stuck + dt && std::isnan(r.stuck_alpha)) r.stuck_alpha = sim.state()[idx::kAlpha + r.arm];
+    if (r.t_warn >= 0.0 && t > r.t_warn + dt) {
+      r.excluded_after = r.excluded_after || st.excludes(r.arm);
+      r.max_thrust_after = std::max(r.max_thrust_after, sim.allocation().seam.thrust_cmd[r.arm]);
+    }
+    r.max_ep = std::max(r.max_ep, sim.errors().e_p.norm());
+    if (k == s.numTicks()) break;
+    EXPECT_TRUE(sim.integrateTick()) << sim.failure();
+    if (!sim.failure().empty()) break;
+  }
+  r.final_ep = sim.errors().e_p.norm();
+  r.abandoned = sim.seam().abandoned;
+  return r;
+}
+
+TEST(ContinuousRotation, StuckServoMidTransitIsAbandonedWithAWarning) {
+  Scenario s = closedLoop(9.0);
+  const Eigen::Vector3d p(0, 0, 2);
+  s.initial.p_W = p;
+  s.initial.q_WB = Eigen::Quaterniond(rpy(0, M_PI - 1e-6, 0));
+  s.trajectory.type = Trajectory::Type::kPoses;
+  s.trajectory.poses = {{0.0, p, rpy(0, M_PI - 1e-6, 0)}, {2.0, p, rpy(0, M_PI - 1e-6, 0)}, {6.0, p, rpy(0, 0, 0)}};
+  // The healthy flight: when the first transit is halfway through its ramp (300 of its ~630 ticks).
+  StuckTransit when;
+  {
+    Simulation sim(s);
+    for (long k = 0; k < s.numTicks() && when.arm < 0; ++k) {
+      ASSERT_TRUE(sim.prepareTick());
+      const SeamState& st = sim.seam();
+      if (st.phase == SeamState::Phase::kRamp && st.phase_ticks == 300) {
+        when.t_stuck = sim.time();
+        when.arm = st.transit_arm;
+      }
+      ASSERT_TRUE(sim.integrateTick());
+    }
+  }
+  ASSERT_GE(when.arm, 0) << "no transit in the healthy flight";
+  const Model model(s.vehicle);
+  const AllocatorConfig cfg = s.allocator;
+  const double settle = seamPhaseBudget(SeamState::Phase::kSettle, model, cfg),
+               ramp = seamPhaseBudget(SeamState::Phase::kRamp, model, cfg), dt = 1.0 / s.control_rate;
+  const ServoParams& sv = s.vehicle.servo;
+  for (const double delay : {1e3, 0.02}) {
+    SCOPED_TRACE(delay);
+    const StuckTransit f = flyStuckTransit(s, delay, when);
+    std::printf("alpha of arm %d stuck at %.3f s (%.3f rad, mid-ramp), detection %g s: abandoned at %.3f s (%s), "
+                "%ld abandoned; the arm's thrust command after: up to %.2f N; max |e_p| %.4f m, final %.2e m\n",
+                f.arm + 1, f.t_stuck, f.stuck_alpha, delay, f.t_warn, f.held ? "held" : "overrun", f.abandoned,
+                f.max_thrust_after, f.max_ep, f.final_ep);
+    ASSERT_GE(f.t_warn, 0.0) << "the transit was never abandoned";
+    EXPECT_GT(f.stuck_alpha, sv.alpha_min + 0.1);  // stuck inside the range, away from its ends
+    EXPECT_LT(f.stuck_alpha, sv.alpha_max - 0.1);
+    EXPECT_EQ(f.abandoned, f.warnings);  // one warning per abandoned transit
+    EXPECT_GE(f.abandoned, 1);
+    EXPECT_TRUE(f.rejoined);
+    if (delay > 1.0) {  // overrun: the ramp's command reaches the end, then kSettle overruns 2 budgets
+      EXPECT_FALSE(f.held);
+      EXPECT_GT(f.t_warn, f.t_stuck + 2.0 * settle);
+      EXPECT_LT(f.t_warn, f.t_stuck + ramp + 2.0 * settle + 2.0 * dt);
+      EXPECT_GT(f.max_thrust_after, 0.5);  // N: back in the allocation
+    } else {  // held: abandoned at the tick after the controller learns of it
+      EXPECT_TRUE(f.held);
+      EXPECT_FALSE(f.excluded_after);  // a held arm never transits again
+      EXPECT_NEAR(f.t_warn, f.t_stuck + delay + dt, 1.5 * dt);
+      EXPECT_LT(f.final_ep, 1e-2);  // upright on three arms: it settles (as PitchingBackFromUpsideDown)
+    }
+  }
+}

@@ -498,8 +498,8 @@ bool Allocator::blendWeights(const Vector12& t0, double* s, AllocationResult& re
 // the gimbal-lock weights, the seam's side constraints, the rate limit, saturation, the IK (and
 // the servo lead).
 void Allocator::solveArms(const Vector6& w, const double* a_ref, const double* b_ref, int excluded, int faded,
-                          double fade, const Eigen::Vector3d* rate_B, bool guard, double step, AllocationResult& res,
-                          Arms& arms) const {
+                          double fade, const Eigen::Vector3d* rate_B, bool guard, double step,
+                          const AlphaHolds* holds, AllocationResult& res, Arms& arms) const {
   // 1. Minimum-norm thrust vectors.
   Vector12 t0 = (config_.use_closed_form && closed_form_exact_) ? closedFormAllocation(lx_, ly_, w) : Vector12(N_ * w);
   // 2. Gimbal-lock blend weights; weighted minimum norm t = W^-1 M^T (M W^-1 M^T)^-1 w, applied
@@ -525,6 +525,10 @@ void Allocator::solveArms(const Vector6& w, const double* a_ref, const double* b
   seamSides(t0, a_ref, excluded, res.side, pick, rep.at_end);
   for (int i = 0; i < 4; ++i) rep.side[i] = res.side[i];
   if (guard && rate_B) lookAhead(t0, a_ref, s, excluded, *rate_B, rep);
+  for (int i = 0; holds && i < 4; ++i) {  // a held arm never transits
+    rep.held[i] = holds->held[i];
+    if (holds->held[i]) rep.need[i] = 0;
+  }
   bool side_violated = false;
   for (int i = 0; i < 4; ++i) {
     side_violated = side_violated || (res.side[i] != 0 && sideNormal(res.side[i]).dot(t0.segment<3>(3 * i)) < 0.0);
@@ -539,6 +543,11 @@ void Allocator::solveArms(const Vector6& w, const double* a_ref, const double* b
   bool limited[4] = {false, false, false, false};
   double a_lim[4] = {0, 0, 0, 0}, a_cmd[4] = {0, 0, 0, 0};
   bool any_limited = false;
+  for (int i = 0; holds && i < 4; ++i) {  // a stuck alpha is held from the first pass, at its angle
+    if (!holds->held[i] || i == excluded) continue;
+    limited[i] = any_limited = true;
+    a_lim[i] = a_cmd[i] = holds->angle[i];
+  }
   Vector12 t;
   for (int pass = 0; pass < 5; ++pass) {
     Vector12 tc = t0;
@@ -592,7 +601,8 @@ void Allocator::solveArms(const Vector6& w, const double* a_ref, const double* b
 }
 
 AllocationResult Allocator::allocate(const Vector6& w_d, const StateVector& x, const ActuatorCommand* previous,
-                                     const SeamState* seam, const Eigen::Vector3d* rate_B) const {
+                                     const SeamState* seam, const Eigen::Vector3d* rate_B,
+                                     const AlphaHolds* holds) const {
   AllocationResult res;
   double a_ref[4], b_ref[4];
   for (int i = 0; i < 4; ++i) {
@@ -600,7 +610,8 @@ AllocationResult Allocator::allocate(const Vector6& w_d, const StateVector& x, c
     b_ref[i] = previous ? previous->beta[i] : x[idx::kBeta + i];
   }
   const bool guard = config_.seam_guard && seam;
-  const bool transit = guard && previous && seam->inTransit();
+  // A transit whose arm is held (its alpha found stuck) is over: the machine abandons it next.
+  const bool transit = guard && previous && seam->inTransit() && !(holds && holds->held[seam->transit_arm]);
   // The arm in transit: its share fades out while it spins down and in while it spins up (the
   // others take it over at their servos' pace), and it is out of the allocation in between.
   int excluded = -1, faded = -1;
@@ -633,7 +644,7 @@ AllocationResult Allocator::allocate(const Vector6& w_d, const StateVector& x, c
                           ? model_.params.servo.rate_max * config_.control_period
                           : INFINITY;
   Arms arms;
-  solveArms(w, a_ref, b_ref, excluded, faded, fade, rate_B, guard, step, res, arms);
+  solveArms(w, a_ref, b_ref, excluded, faded, fade, rate_B, guard, step, holds, res, arms);
   if (excluded >= 0) transitCommand(*previous, *seam, res);
   Vector12 t_ach;
   for (int i = 0; i < 4; ++i) {

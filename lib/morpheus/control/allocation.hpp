@@ -103,6 +103,15 @@ struct AllocatorConfig {
   bool alpha_step_limit = true;              // no alpha command step beyond rate_max dt (not with ideal actuators)
 };
 
+// Arms whose alpha servo is known stuck (a detected servo_stuck fault, docs/faults.md): the
+// allocation holds such an arm at its angle as the rate limit holds an arm (its thrust in the
+// plane of the angle, with a non-negative in-plane part: beta's range reaches one side only), the
+// others carry the rest, and the seam machine never moves it.
+struct AlphaHolds {
+  bool held[4] = {false, false, false, false};
+  double angle[4] = {0, 0, 0, 0};  // rad
+};
+
 struct AllocationResult {
   ActuatorCommand cmd;
   Vector12 t_B = Vector12::Zero();          // N, thrust vectors after saturation
@@ -130,8 +139,10 @@ class Allocator {
   // otherwise the state's servo angles. `seam` (optional) is the transit state the run keeps and
   // advances (seamStep); without it there are no transits. `rate_B` (optional, rad/s in B) is the
   // trajectory's angular velocity R^T R_d w_d, for the look-ahead and the servo lead. No allocation.
+  // `holds` (optional): arms held at a stuck alpha (AlphaHolds).
   AllocationResult allocate(const Vector6& w_d, const StateVector& x, const ActuatorCommand* previous = nullptr,
-                            const SeamState* seam = nullptr, const Eigen::Vector3d* rate_B = nullptr) const;
+                            const SeamState* seam = nullptr, const Eigen::Vector3d* rate_B = nullptr,
+                            const AlphaHolds* holds = nullptr) const;
 
   // The look-ahead horizon (s): the config's, or the fade-out plus a full sweep at rate_max.
   double seamLookahead() const;
@@ -184,7 +195,8 @@ class Allocator {
   bool blendWeights(const Vector12& t0, double* s, AllocationResult& res) const;
   struct Arms;  // per-arm intermediate results of solveArms (allocation.cpp)
   void solveArms(const Vector6& w, const double* a_ref, const double* b_ref, int excluded, int faded, double fade,
-                 const Eigen::Vector3d* rate_B, bool guard, double max_step, AllocationResult& res, Arms& arms) const;
+                 const Eigen::Vector3d* rate_B, bool guard, double max_step, const AlphaHolds* holds,
+                 AllocationResult& res, Arms& arms) const;
   void lookAhead(const Vector12& t0, const double* a_ref, const double* s, int excluded, const Eigen::Vector3d& rate_B,
                  SeamReport& rep) const;
   void servoLead(const Eigen::Vector3d& u, const Eigen::Vector3d& rate_B, double blend, double alpha,

@@ -31,6 +31,15 @@ void toIdle(SeamState& s) {
   s.target = 0;
 }
 
+// A transit that cannot finish: counted, warned about (the run prints it), the arm back in.
+void abandon(SeamState& s, bool held) {
+  ++s.abandoned;
+  s.abandoned_held = held;
+  s.warn = true;
+  s.abandoned_arm = s.transit_arm;
+  toIdle(s);
+}
+
 void start(SeamState& s, int arm, int target) {
   s.transit_arm = arm;
   s.target = target;
@@ -50,7 +59,7 @@ void startRule(const SeamReport& last, SeamState& s) {
   const int crowded = !all_at_end ? 0 : n_up >= 3 ? +1 : n_lo >= 3 ? -1 : 0;
   if (crowded != 0) {
     for (int i = 0; i < 4; ++i) {
-      if (last.side[i] == crowded && preferredEnd(i) != crowded) {
+      if (last.side[i] == crowded && preferredEnd(i) != crowded && !last.held[i]) {
         start(s, i, -crowded);
         return;
       }
@@ -59,7 +68,7 @@ void startRule(const SeamReport& last, SeamState& s) {
   int best = -1;
   double best_time = INFINITY;
   for (int i = 0; i < 4; ++i) {
-    if (last.need[i] == 0) continue;
+    if (last.need[i] == 0 || last.held[i]) continue;
     // Among arms that need it as soon, the one whose preferred end it is goes first.
     const double key = last.cross_time[i] - (preferredEnd(i) == last.need[i] ? 1e-3 : 0.0);
     if (key < best_time) {
@@ -103,6 +112,10 @@ SeamState seamStep(const SeamState& s0, const SeamReport& last, const StateVecto
   }
   ++s.phase_ticks;
   const int j = s.transit_arm;
+  if (s.inTransit() && last.valid && last.held[j]) {  // its alpha is known stuck: it cannot finish
+    abandon(s, true);
+    return s;
+  }
   const ServoParams& sv = model.params.servo;
   const double target = s.target > 0 ? sv.alpha_max : sv.alpha_min;
   const double t_max = 2.0 * model.params.rotor.thrust_coefficient * model.params.rotor.speed_max *
@@ -133,12 +146,7 @@ SeamState seamStep(const SeamState& s0, const SeamReport& last, const StateVecto
     }
   }
   // The phase in force now (one just entered has phase_ticks 0) against its budget.
-  if (s.inTransit() && static_cast<double>(s.phase_ticks) * dt > 2.0 * seamPhaseBudget(s.phase, model, c)) {
-    ++s.abandoned;
-    s.warn = true;
-    s.abandoned_arm = j;
-    toIdle(s);
-  }
+  if (s.inTransit() && static_cast<double>(s.phase_ticks) * dt > 2.0 * seamPhaseBudget(s.phase, model, c)) abandon(s, false);
   return s;
 }
 

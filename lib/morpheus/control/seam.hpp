@@ -10,12 +10,14 @@
 //     │                                                              |alpha_j - a_e| <= 0.02 rad
 //     └──── |T_j - T_cmd_j| <= 5 % (or 4 rotor time constants) ──── kSpinUp <──────────┘
 //   any phase ──(no previous command, or the phase overran its time budget: a stuck servo)──> kIdle
+//   (abandoned, counted, with a warning); any phase ──(the arm's alpha known stuck: held)──> kIdle
 //   (abandoned, counted, with a warning).
 //
 // start (kIdle only): (a) crowding: every arm held at an end and three or four at the same one:
 // an arm of that end whose preferred end is the other; (b) look-ahead: an arm whose desired
 // direction, turned at the trajectory's body rate, passes its end within the horizon (the
-// allocation's report need/cross_time), the earliest first.
+// allocation's report need/cross_time), the earliest first. A held arm (alpha known stuck) is
+// never picked.
 // Invariants: phase == kIdle <=> arm == -1; target in {-1, +1} while not idle; only one arm is
 // out of the allocation at a time; the arm out of the allocation in kSpinDown..kSettle gets no
 // thrust command (rotors to speed_min), in kSpinUp its share of the wrench while the others
@@ -38,6 +40,7 @@ struct SeamState {
   long abandoned = 0;     // transits abandoned (a phase overran its time budget)
   bool warn = false;      // a transit was abandoned at this step (the run prints a warning)
   int abandoned_arm = -1; // the arm of the last abandoned transit
+  bool abandoned_held = false;  // ... because its alpha became known stuck (else: a phase overran)
   bool inTransit() const { return phase != Phase::kIdle; }
   // The arm is out of the allocation (its thrust is fixed, not allocated).
   bool excludes(int arm) const { return phase != Phase::kIdle && arm == transit_arm; }
@@ -50,6 +53,7 @@ struct SeamReport {
   int need[4] = {0, 0, 0, 0};            // look-ahead: the end the arm will need (+1 / -1), or 0
   double cross_time[4] = {0, 0, 0, 0};   // s, when its desired alpha passes its current end (need != 0)
   double thrust_cmd[4] = {0, 0, 0, 0};   // N, the thrust commanded to each arm
+  bool held[4] = {false, false, false, false};  // the arm's alpha is known stuck (AlphaHolds): it never transits
   bool valid = false;                    // filled by an allocation with the seam guard on
 };
 

@@ -66,6 +66,19 @@ void FaultRunner::learn(const FaultEvent& e, const Model& m) {
   }
 }
 
+bool FaultRunner::alphaHoldsOnly(AlphaHolds& holds) const {
+  if (!know_.any()) return false;
+  for (int k = 0; k < 8; ++k) {
+    if (know_.rotor_factor[k] != 1.0) return false;
+  }
+  for (int i = 0; i < 4; ++i) {
+    if (know_.servo_stuck[4 + i]) return false;
+    holds.held[i] = know_.servo_stuck[i];
+    holds.angle[i] = know_.servo_angle[i];
+  }
+  return true;
+}
+
 bool FaultRunner::update(double t, Model& m, StateVector& x) {
   bool plant = false, learned = false;
   for (std::size_t i = 0; i < rec_.size(); ++i) {

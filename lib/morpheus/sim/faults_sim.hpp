@@ -18,6 +18,7 @@
 namespace morpheus {
 
 class Allocator;
+struct AlphaHolds;     // control/allocation.hpp
 class FaultAllocator;  // control/fault_allocation.hpp
 
 class FaultRunner {
@@ -35,6 +36,10 @@ class FaultRunner {
 
   bool controllerKnows() const { return know_.any(); }
   const FaultAllocator* allocator() const { return alloc_.get(); }
+  // What the controller knows is only stuck alpha servos: fills `holds` (the run then keeps the
+  // seam guard and the gimbal-lock blend of the nominal allocation, holding those arms; otherwise
+  // the fault-aware allocation takes over).
+  bool alphaHoldsOnly(AlphaHolds& holds) const;
   DegradationMode mode() const { return mode_; }
   long knownEvents() const { return known_; }
   // A degradation began at the last update() (the Simulation's caller warns once on stderr).

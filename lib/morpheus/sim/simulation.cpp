@@ -103,14 +103,18 @@ void Simulation::closedLoopCommand(const WrenchCommand* wrench_B) {
   }
   Vector6 w;
   w << wrench_cmd_.f_B, wrench_cmd_.tau_B;
-  if (faults_ && faults_->controllerKnows() && faults_->allocator()) {
+  AlphaHolds holds;
+  const bool known = faults_ && faults_->controllerKnows() && faults_->allocator();
+  const bool held = known && faults_->alphaHoldsOnly(holds);
+  if (known && !held) {
     alloc_ = faults_->allocator()->allocate(w, cmd_);  // the fault-aware allocation (docs/faults.md)
   } else {
     // The seam machine steps once per tick (control/seam.hpp), then the allocation reads it.
+    // Stuck alphas only: the nominal allocation holds those arms (AlphaHolds).
     const ActuatorCommand* previous = have_command_ ? &cmd_ : nullptr;
     seam_ = seamStep(seam_, alloc_.seam, x_, previous, model_, allocator_->config());
     const Eigen::Vector3d rate_B = rotationWB(x_).transpose() * (desired_.R_WD * desired_.w_D);
-    alloc_ = allocator_->allocate(w, x_, previous, &seam_, &rate_B);
+    alloc_ = allocator_->allocate(w, x_, previous, &seam_, &rate_B, held ? &holds : nullptr);
   }
   have_command_ = true;
   cmd_ = alloc_.cmd;
@@ -556,8 +560,9 @@ bool Run::Impl::tick(const ExternalCommand& external) {
   }
   if (sim.faults() && sim.faults()->takeWarning()) std::fprintf(stderr, "%s\n", sim.faults()->warningText().c_str());
   if (sim.seam().warn) {
-    std::fprintf(stderr, "warning: t = %g s: the seam transit of arm %d abandoned (its servo did not reach the end in time)\n",
-                 sim.time(), sim.seam().abandoned_arm + 1);
+    std::fprintf(stderr, "warning: t = %g s: the seam transit of arm %d abandoned (%s)\n", sim.time(),
+                 sim.seam().abandoned_arm + 1,
+                 sim.seam().abandoned_held ? "its alpha servo is stuck" : "its servo did not reach the end in time");
   }
   sim.sampleContact();
   sim.sampleCamera();
