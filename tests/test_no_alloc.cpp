@@ -202,9 +202,11 @@ long worldAllocationsPerRun(const Scenario& s, long ticks, long warmup, WorldSee
 TEST(NoAllocation, WorldContactAndCameraTicks) {
   // The press: onset at about 5.6 s, the push from 8 s; counted from 5 s to 9 s (onset included).
   for (const char* method : {"cvode_adams", "rk4"}) {
+    // rk4 with the contact's moment fed forward too (controller.contact_moment).
     const Scenario s = loadScenario(kScenarios + "wall_press.yaml",
                                     {"vehicle.camera.enabled=true", "camera={target: [3.0, 0.2, 1.1]}",
-                                     std::string("integrator.method=") + method});
+                                     std::string("integrator.method=") + method,
+                                     std::string("controller.contact_moment=") + (method[0] == 'r' ? "true" : "false")});
     WorldSeen seen;
     EXPECT_EQ(worldAllocationsPerRun(s, 4000, 5000, seen), 0) << method;
     EXPECT_GT(seen.contact_ticks, 1000) << method << ": no contact in the counted ticks (test vacuous)";
@@ -320,4 +322,8 @@ TEST(NoAllocation, FaultedTicks) {
   }
   const Scenario stuck = loadScenario(kScenarios + "fault_stuck_servo.yaml", {"vehicle.servo.response=second_order"});
   EXPECT_EQ(allocationsPerRun(stuck, 3000), 0);
+  // A stuck alpha alone: the nominal allocation holding the arm (AlphaHolds).
+  const Scenario alpha = loadScenario(kScenarios + "fault_stuck_servo.yaml",
+                                      {"faults.events.0.servo=alpha", "faults.events.0.angle=2.5"});
+  EXPECT_EQ(allocationsPerRun(alpha, alpha.numTicks() - 100), 0);
 }
