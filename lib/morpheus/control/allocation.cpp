@@ -494,106 +494,143 @@ bool Allocator::blendWeights(const Vector12& t0, double* s, AllocationResult& re
   return weighted;
 }
 
-// Steps 1-5 of the allocation (allocation.hpp) for the arms other than `excluded`: the wrench w,
-// the gimbal-lock weights, the seam's side constraints, the rate limit, saturation, the IK (and
-// the servo lead).
-void Allocator::solveArms(const Vector6& w, const double* a_ref, const double* b_ref, int excluded, int faded,
-                          double fade, const Eigen::Vector3d* rate_B, bool guard, double step,
-                          const AlphaHolds* holds, AllocationResult& res, Arms& arms) const {
-  // 1. Minimum-norm thrust vectors.
-  Vector12 t0 = (config_.use_closed_form && closed_form_exact_) ? closedFormAllocation(lx_, ly_, w) : Vector12(N_ * w);
-  // 2. Gimbal-lock blend weights; weighted minimum norm t = W^-1 M^T (M W^-1 M^T)^-1 w, applied
-  // by solves with one LDLT factorisation. Each locked arm's x component is penalised: yaw then
-  // comes from differential thrust along y_B; a force along x_B, which has no alternative, is
-  // still allocated.
-  double s[4];
-  const bool weighted = blendWeights(t0, s, res) || faded >= 0;
-  Vector12 winv = Vector12::Ones();
-  for (int i = 0; i < 4; ++i) winv[3 * i] = 1.0 / (1.0 + config_.lock_penalty * s[i]);
-  if (faded >= 0) winv.segment<3>(3 * faded) *= fade;  // the fading arm's share: 0 at fade = 0
-  Matrix12x6 WMt;
-  Eigen::LDLT<Eigen::Matrix<double, 6, 6>> A_ldlt;
-  if (weighted) {
-    WMt = winv.asDiagonal() * M_.transpose();
-    A_ldlt.compute(M_ * WMt);
-    t0 = WMt * A_ldlt.solve(w);
-  }
-  // 3. The seam: held arms stay on their side (redistribution), the arm in transit is out; the
-  // look-ahead reports the arms that will need the other end.
-  int pick[4];
-  SeamReport& rep = res.seam;
-  seamSides(t0, a_ref, excluded, res.side, pick, rep.at_end);
-  for (int i = 0; i < 4; ++i) rep.side[i] = res.side[i];
-  if (guard && rate_B) lookAhead(t0, a_ref, s, excluded, *rate_B, rep);
-  for (int i = 0; holds && i < 4; ++i) {  // a held arm never transits
-    rep.held[i] = holds->held[i];
-    if (holds->held[i]) rep.need[i] = 0;
-  }
+// One tick's inputs to solveArms and what its steps pass on to each other.
+struct Allocator::Solve {
+  // inputs
+  Vector6 w;                                // the wrench the allocated arms are to give
+  const double* a_ref = nullptr;            // the reference alphas and betas (previous command)
+  const double* b_ref = nullptr;
+  int excluded = -1, faded = -1;            // the arm out of the allocation, the arm fading
+  double fade = 1.0;                        // the fading arm's share
+  const Eigen::Vector3d* rate_B = nullptr;  // the trajectory's body rate (look-ahead, lead)
+  bool guard = false;                       // the seam guard
+  double step = INFINITY;                   // the alpha step limit, rad per tick
+  const AlphaHolds* holds = nullptr;        // arms held at a stuck alpha
+  // steps 1-3
+  Vector12 t0 = Vector12::Zero();           // the (weighted) minimum-norm thrusts
+  double s[4] = {0, 0, 0, 0};               // gimbal-lock blend weights
+  bool weighted = false;
+  Vector12 winv = Vector12::Ones();         // W^-1
+  Matrix12x6 WMt = Matrix12x6::Zero();      // W^-1 M^T (weighted only)
+  Eigen::LDLT<Eigen::Matrix<double, 6, 6>> A_ldlt{};
+  int pick[4] = {0, 0, 0, 0};               // the IK's end preference (seamSides)
   bool side_violated = false;
-  for (int i = 0; i < 4; ++i) {
-    side_violated = side_violated || (res.side[i] != 0 && sideNormal(res.side[i]).dot(t0.segment<3>(3 * i)) < 0.0);
-  }
-  // 4-6. Constrained solve, saturation, IK and servo lead, repeated while an arm's alpha command
-  // would step more than the servo's rate_max dt: that arm's command is a_ref +- step, its thrust
-  // is held in the plane of the angle the servo is expected at (the command less its lead) and
-  // the others carry the rest, exactly where the constraints leave rank 6 (docs/control.md,
-  // "Rate-limited allocation"). Each pass holds at least one more arm: at most 5.
-  const bool lead = config_.servo_lead && rate_B && !model_.ideal_actuators && rate_B->squaredNorm() > 0.0;
-  const ServoParams& sv = model_.params.servo;
+  // steps 4-6: the arms held by the rate limit (or a stuck alpha)
   bool limited[4] = {false, false, false, false};
   double a_lim[4] = {0, 0, 0, 0}, a_cmd[4] = {0, 0, 0, 0};
   bool any_limited = false;
-  for (int i = 0; holds && i < 4; ++i) {  // a stuck alpha is held from the first pass, at its angle
-    if (!holds->held[i] || i == excluded) continue;
-    limited[i] = any_limited = true;
-    a_lim[i] = a_cmd[i] = holds->angle[i];
+  bool lead = false;                        // servo lead on
+};
+
+// Steps 1-2: minimum-norm thrust vectors, then the gimbal-lock blend weights; weighted minimum
+// norm t = W^-1 M^T (M W^-1 M^T)^-1 w, applied by solves with one LDLT factorisation. Each
+// locked arm's x component is penalised: yaw then comes from differential thrust along y_B; a
+// force along x_B, which has no alternative, is still allocated.
+void Allocator::minimumNorm(Solve& q, AllocationResult& res) const {
+  q.t0 = (config_.use_closed_form && closed_form_exact_) ? closedFormAllocation(lx_, ly_, q.w) : Vector12(N_ * q.w);
+  q.weighted = blendWeights(q.t0, q.s, res) || q.faded >= 0;
+  for (int i = 0; i < 4; ++i) q.winv[3 * i] = 1.0 / (1.0 + config_.lock_penalty * q.s[i]);
+  if (q.faded >= 0) q.winv.segment<3>(3 * q.faded) *= q.fade;  // the fading arm's share: 0 at fade = 0
+  if (q.weighted) {
+    q.WMt = q.winv.asDiagonal() * M_.transpose();
+    q.A_ldlt.compute(M_ * q.WMt);
+    q.t0 = q.WMt * q.A_ldlt.solve(q.w);
   }
+}
+
+// Step 3, the seam: held arms stay on their side (redistribution), the arm in transit is out;
+// the look-ahead reports the arms that will need the other end (a held arm never transits).
+void Allocator::seamConstraints(Solve& q, AllocationResult& res) const {
+  SeamReport& rep = res.seam;
+  seamSides(q.t0, q.a_ref, q.excluded, res.side, q.pick, rep.at_end);
+  for (int i = 0; i < 4; ++i) rep.side[i] = res.side[i];
+  if (q.guard && q.rate_B) lookAhead(q.t0, q.a_ref, q.s, q.excluded, *q.rate_B, rep);
+  for (int i = 0; q.holds && i < 4; ++i) {
+    rep.held[i] = q.holds->held[i];
+    if (q.holds->held[i]) rep.need[i] = 0;
+  }
+  for (int i = 0; i < 4; ++i) {
+    q.side_violated = q.side_violated ||
+                      (res.side[i] != 0 && sideNormal(res.side[i]).dot(q.t0.segment<3>(3 * i)) < 0.0);
+  }
+  for (int i = 0; q.holds && i < 4; ++i) {  // a stuck alpha is held from the first pass, at its angle
+    if (!q.holds->held[i] || i == q.excluded) continue;
+    q.limited[i] = q.any_limited = true;
+    q.a_lim[i] = q.a_cmd[i] = q.holds->angle[i];
+  }
+}
+
+// Steps 4-5 of one pass: the constrained solve (sides, held planes, the arm out) and saturation.
+Vector12 Allocator::constrainedPass(Solve& q, AllocationResult& res) const {
+  Vector12 tc = q.t0;
+  Constrained con;
+  const bool constrain = q.excluded >= 0 || q.side_violated || q.any_limited;
+  if (constrain) {
+    ArmConstraint cons[8];
+    const int k = armConstraints(res.side, q.limited, q.a_lim, q.excluded, cons);
+    solveConstrained(q.w, q.winv, cons, k, q.excluded, con);
+    tc = con.t;
+    res.seam_constrained = con.active;
+  }
+  res.saturated = false;
+  res.force_scale = 1.0;
+  return saturate(q.w, tc, constrain ? &con.H : nullptr, q.weighted ? &q.WMt : nullptr, &q.A_ldlt, res);
+}
+
+// Step 6 for arm i: the IK (or the held arm's command) and the servo lead. An arm whose alpha
+// command would step more than q.step from its reference is held (its command a_ref +- step, its
+// plane that of the angle the servo is expected at): true when it is newly held (another pass).
+bool Allocator::armPass(Solve& q, int i, const Eigen::Vector3d& ti, AllocationResult& res, Arms& arms) const {
+  const ServoParams& sv = model_.params.servo;
+  double al = 0, be = 0, om = 0, la = 0, lb = 0;
+  bool again = false;
+  const bool led = q.lead && ti.squaredNorm() > 1e-18;
+  if (q.limited[i]) {
+    heldArm(ti, q.a_lim[i], al, be, om, arms.u[i]);
+    if (led) servoLead(arms.u[i], *q.rate_B, 1.0, al, la, lb);
+    al = q.a_cmd[i];
+  } else {
+    inverseKinematics(ti, q.a_ref[i], q.b_ref[i], q.s[i], al, be, om, &arms.u[i], q.pick[i]);
+    if (led) servoLead(arms.u[i], *q.rate_B, q.s[i], al, la, lb);
+    double cmd = al + la;
+    // Near lock the IK's step limit rate_max dt / s_i holds for the led command too.
+    if (q.s[i] > 0.0) {
+      const double lim = sv.rate_max * config_.control_period / q.s[i];
+      cmd = q.a_ref[i] + std::min(std::max(cmd - q.a_ref[i], -lim), lim);
+    }
+    if (std::abs(cmd - q.a_ref[i]) > q.step * (1.0 + 1e-12)) {
+      q.limited[i] = q.any_limited = again = true;
+      q.a_cmd[i] =
+          std::min(std::max(q.a_ref[i] + (cmd > q.a_ref[i] ? q.step : -q.step), sv.alpha_min), sv.alpha_max);
+      q.a_lim[i] = std::min(std::max(q.a_cmd[i] - la, sv.alpha_min), sv.alpha_max);
+      cmd = q.a_cmd[i];
+    }
+    al = std::min(std::max(cmd, sv.alpha_min), sv.alpha_max);
+  }
+  res.cmd.alpha[i] = al;
+  res.cmd.beta[i] = std::min(std::max(be + lb, sv.beta_min), sv.beta_max);
+  res.cmd.omega[2 * i] = om;
+  res.cmd.omega[2 * i + 1] = om;
+  return again;
+}
+
+// Steps 1-6 of the allocation (allocation.hpp) for the arms other than `excluded`: the wrench w,
+// the gimbal-lock weights, the seam's side constraints, the rate limit, saturation, the IK (and
+// the servo lead). Steps 4-6 repeat while an arm's alpha command would step more than the
+// servo's rate_max dt: that arm's command is a_ref +- step, its thrust is held in the plane of the
+// angle the servo is expected at (the command less its lead) and the others carry the rest,
+// exactly where the constraints leave rank 6 (docs/control.md, "Rate-limited allocation"). Each
+// pass holds at least one more arm: at most 5.
+void Allocator::solveArms(Solve& q, AllocationResult& res, Arms& arms) const {
+  minimumNorm(q, res);
+  seamConstraints(q, res);
+  q.lead = config_.servo_lead && q.rate_B && !model_.ideal_actuators && q.rate_B->squaredNorm() > 0.0;
   Vector12 t;
   for (int pass = 0; pass < 5; ++pass) {
-    Vector12 tc = t0;
-    Constrained con;
-    const bool constrain = excluded >= 0 || side_violated || any_limited;
-    if (constrain) {
-      ArmConstraint cons[8];
-      const int k = armConstraints(res.side, limited, a_lim, excluded, cons);
-      solveConstrained(w, winv, cons, k, excluded, con);
-      tc = con.t;
-      res.seam_constrained = con.active;
-    }
-    res.saturated = false;
-    res.force_scale = 1.0;
-    t = saturate(w, tc, constrain ? &con.H : nullptr, weighted ? &WMt : nullptr, &A_ldlt, res);
+    t = constrainedPass(q, res);
     bool again = false;
     for (int i = 0; i < 4; ++i) {
-      if (i == excluded) continue;
-      double al = 0, be = 0, om = 0, la = 0, lb = 0;
-      const Eigen::Vector3d ti = t.segment<3>(3 * i);
-      const bool led = lead && ti.squaredNorm() > 1e-18;
-      if (limited[i]) {
-        heldArm(ti, a_lim[i], al, be, om, arms.u[i]);
-        if (led) servoLead(arms.u[i], *rate_B, 1.0, al, la, lb);
-        al = a_cmd[i];
-      } else {
-        inverseKinematics(ti, a_ref[i], b_ref[i], s[i], al, be, om, &arms.u[i], pick[i]);
-        if (led) servoLead(arms.u[i], *rate_B, s[i], al, la, lb);
-        double cmd = al + la;
-        // Near lock the IK's step limit rate_max dt / s_i holds for the led command too.
-        if (s[i] > 0.0) {
-          const double lim = sv.rate_max * config_.control_period / s[i];
-          cmd = a_ref[i] + std::min(std::max(cmd - a_ref[i], -lim), lim);
-        }
-        if (std::abs(cmd - a_ref[i]) > step * (1.0 + 1e-12)) {
-          limited[i] = any_limited = again = true;
-          a_cmd[i] = std::min(std::max(a_ref[i] + (cmd > a_ref[i] ? step : -step), sv.alpha_min), sv.alpha_max);
-          a_lim[i] = std::min(std::max(a_cmd[i] - la, sv.alpha_min), sv.alpha_max);
-          cmd = a_cmd[i];
-        }
-        al = std::min(std::max(cmd, sv.alpha_min), sv.alpha_max);
-      }
-      res.cmd.alpha[i] = al;
-      res.cmd.beta[i] = std::min(std::max(be + lb, sv.beta_min), sv.beta_max);
-      res.cmd.omega[2 * i] = om;
-      res.cmd.omega[2 * i + 1] = om;
+      if (i != q.excluded) again = armPass(q, i, t.segment<3>(3 * i), res, arms) || again;
     }
     if (!again) break;
   }
@@ -644,7 +681,8 @@ AllocationResult Allocator::allocate(const Vector6& w_d, const StateVector& x, c
                           ? model_.params.servo.rate_max * config_.control_period
                           : INFINITY;
   Arms arms;
-  solveArms(w, a_ref, b_ref, excluded, faded, fade, rate_B, guard, step, holds, res, arms);
+  Solve q{w, a_ref, b_ref, excluded, faded, fade, rate_B, guard, step, holds};
+  solveArms(q, res, arms);
   if (excluded >= 0) transitCommand(*previous, *seam, res);
   Vector12 t_ach;
   for (int i = 0; i < 4; ++i) {

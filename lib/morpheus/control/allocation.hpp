@@ -193,10 +193,13 @@ class Allocator {
   int armConstraints(const int* side, const bool* limited, const double* a_lim, int excluded,
                      ArmConstraint* con) const;
   bool blendWeights(const Vector12& t0, double* s, AllocationResult& res) const;
-  struct Arms;  // per-arm intermediate results of solveArms (allocation.cpp)
-  void solveArms(const Vector6& w, const double* a_ref, const double* b_ref, int excluded, int faded, double fade,
-                 const Eigen::Vector3d* rate_B, bool guard, double max_step, const AlphaHolds* holds,
-                 AllocationResult& res, Arms& arms) const;
+  struct Arms;   // per-arm intermediate results of solveArms (allocation.cpp)
+  struct Solve;  // one tick's inputs to solveArms and its steps' intermediate results (allocation.cpp)
+  void solveArms(Solve& q, AllocationResult& res, Arms& arms) const;
+  void minimumNorm(Solve& q, AllocationResult& res) const;
+  void seamConstraints(Solve& q, AllocationResult& res) const;
+  Vector12 constrainedPass(Solve& q, AllocationResult& res) const;
+  bool armPass(Solve& q, int i, const Eigen::Vector3d& ti, AllocationResult& res, Arms& arms) const;
   void lookAhead(const Vector12& t0, const double* a_ref, const double* s, int excluded, const Eigen::Vector3d& rate_B,
                  SeamReport& rep) const;
   void servoLead(const Eigen::Vector3d& u, const Eigen::Vector3d& rate_B, double blend, double alpha,
