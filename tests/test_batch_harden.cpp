@@ -367,7 +367,8 @@ TEST(BatchJunitXml, WellFormedWhateverTheNamesAndMessagesHold) {
   b.runs = {makeRun(0, "nonchar\xEF\xBF\xBE", "expectation_failed"), makeRun(1, "b", "collision"), makeRun(2, "c", "failed")};
   b.runs[0].failed = {{"max_ep\xEF\xBF\xBF", 0.2, "max 0.1", ""}};
   b.runs[1].message = "collision \xEF\xBF\xBF at \xED\xA0\x80 (a surrogate) \x01 \xC0\xAF (overlong)";
-  b.runs[2].message = std::string("nul \0 and \x7F del", 17);
+  const char nul_del[] = "nul \0 and \x7F del";  // a NUL inside: the length from the array
+  b.runs[2].message = std::string(nul_del, sizeof nul_del - 1);
   b.total_runs = 3;
   const std::string x = junitXml(b);
   EXPECT_FALSE(contains(x, "\xEF\xBF\xBE")) << x;
