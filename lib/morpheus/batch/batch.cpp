@@ -2,6 +2,8 @@
 
 #include <fcntl.h>
 #include <sched.h>
+#include <poll.h>
+#include <sys/syscall.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -443,11 +445,32 @@ std::vector<BatchRun*> startOrder(const std::vector<BatchRun*>& runs) {
   return order;
 }
 
+namespace {
+
+// Waits until one of the running processes may have ended, a signal arrives or timeout_ms pass.
+// Each run's pidfd (Linux 5.3) becomes readable when its process exits, so the next run starts at
+// once (a 10 ms poll lost up to 10 ms per run: 5 % of a 0.1 s run). A signal (stop, Ctrl-Z)
+// interrupts poll. Without pidfds (an older kernel, ENOSYS), a 1 ms sleep.
+void awaitRunsOrSignal(const std::map<pid_t, int>& pidfds, int timeout_ms) {
+  std::vector<pollfd> fds;
+  for (const auto& [pid, fd] : pidfds) {
+    if (fd >= 0) fds.push_back(pollfd{fd, POLLIN, 0});
+  }
+  if (fds.size() < pidfds.size() || fds.empty()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return;
+  }
+  ::poll(fds.data(), fds.size(), timeout_ms);  // EINTR (a signal) or timeout: the caller looks again
+}
+
+}  // namespace
+
 int runBatch(const std::vector<BatchRun*>& in_order, const RunnerOptions& opt) {
   // Longest first (LPT): the short runs fill the cores at the end instead of a long one running alone.
   const std::vector<BatchRun*> runs = startOrder(in_order);
   std::map<pid_t, BatchRun*> running;
   std::map<pid_t, std::chrono::steady_clock::time_point> started;
+  std::map<pid_t, int> pidfds;  // -1 where pidfd_open failed
   std::size_t next = 0;
   int forwarded = 0, killed = 0;
   auto last_tick = std::chrono::steady_clock::now();
@@ -473,6 +496,7 @@ int runBatch(const std::vector<BatchRun*>& in_order, const RunnerOptions& opt) {
       if (pid > 0) {
         running[pid] = run;
         started[pid] = t0;
+        pidfds[pid] = static_cast<int>(::syscall(SYS_pidfd_open, pid, 0));
       } else if (opt.on_done) {
         opt.on_done(*run);
       }
@@ -485,6 +509,8 @@ int runBatch(const std::vector<BatchRun*>& in_order, const RunnerOptions& opt) {
       readRunResult(*run, opt.out_dir + "/" + run->dir, status, run->run_id);
       run->process_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - started[pid]).count();
       started.erase(pid);
+      if (pidfds.count(pid) && pidfds[pid] >= 0) ::close(pidfds[pid]);
+      pidfds.erase(pid);
       // Killed by the signal the batch forwarded (before its handler was installed): stopped.
       if (run->status == "crashed" && forwarded != 0 && WIFSIGNALED(status) &&
           (WTERMSIG(status) == forwarded || WTERMSIG(status) == SIGKILL)) {
@@ -500,8 +526,10 @@ int runBatch(const std::vector<BatchRun*>& in_order, const RunnerOptions& opt) {
         run->message = "the run's process vanished (reaped elsewhere)";
       }
       running.clear();
+      for (const auto& [p, fd] : pidfds) if (fd >= 0) ::close(fd);
+      pidfds.clear();
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    awaitRunsOrSignal(pidfds, 100);
     const auto now = std::chrono::steady_clock::now();
     if (opt.on_tick && now - last_tick > std::chrono::milliseconds(100)) {
       last_tick = now;
