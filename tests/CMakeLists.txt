@@ -41,6 +41,8 @@ target_compile_options(morpheus_tests PRIVATE ${MORPHEUS_TEST_OPTIONS})
 # library's headers.
 if(MORPHEUS_UNITY_BUILD)
   set_target_properties(morpheus_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  # As for the library: a TEST_F's fixture in a file's anonymous namespace is not in the main file.
+  target_compile_options(morpheus_tests PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-subobject-linkage>)
 endif()
 target_link_libraries(morpheus_tests PRIVATE morpheus GTest::gtest_main yaml-cpp fcl)
 target_compile_definitions(morpheus_tests PRIVATE
