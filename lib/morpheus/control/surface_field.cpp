@@ -38,8 +38,8 @@ void SurfaceField::addTriangle(const Eigen::Vector3d& a, const Eigen::Vector3d& 
   // downward ones, i + j <= m - 2: a + (i + 2/3) eu + (j + 2/3) ev.
   for (int i = 0; i < m; ++i) {
     for (int j = 0; i + j < m; ++j) {
-      x_.push_back(a + (i + 1.0 / 3.0) * eu + (j + 1.0 / 3.0) * ev);
-      if (i + j <= m - 2) x_.push_back(a + (i + 2.0 / 3.0) * eu + (j + 2.0 / 3.0) * ev);
+      x_.emplace_back(a + (i + 1.0 / 3.0) * eu + (j + 1.0 / 3.0) * ev);
+      if (i + j <= m - 2) x_.emplace_back(a + (i + 2.0 / 3.0) * eu + (j + 2.0 / 3.0) * ev);
     }
   }
   const std::size_t added = std::size_t(m) * std::size_t(m);

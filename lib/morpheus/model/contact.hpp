@@ -52,8 +52,8 @@ constexpr int kMaxContactPlanes = 4;
 // own onset and release), valid while the tip centre stays in the ball
 // |p_T - centre_W| < radius. Refreshed by a ContactSurface outside the right-hand side. The
 // contact force is the sum of every plane's force (docs/contact.md "Several planes").
-// NOLINTNEXTLINE(bugprone-reserved-identifier): clang-tidy 14 names the implicit copy's loop over
-// `planes` (__i0) as if it were declared here.
+// clang-tidy 14 names the implicit copy's loop over `planes` (__i0) as if it were declared here:
+// NOLINTNEXTLINE(bugprone-reserved-identifier)
 struct ContactPatch {
   bool valid = false;             // false: no patch yet (or no world): no contact force
   int count = 0;                  // planes in use (0: nothing within reach of the ball)

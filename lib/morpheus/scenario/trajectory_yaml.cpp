@@ -208,7 +208,7 @@ void readMeshSurface(MapReader& r, const WorldConfig& world, const Segment& seg,
   std::vector<Eigen::Vector3d> v_W;
   v_W.reserve(m->mesh->vertices.size());
   for (const Eigen::Vector3d& v : m->mesh->vertices) {
-    v_W.push_back(m->pose.position_W + m->pose.q_WO * m->scale.cwiseProduct(v));
+    v_W.emplace_back(m->pose.position_W + m->pose.q_WO * m->scale.cwiseProduct(v));
   }
   std::vector<Eigen::Vector3i> tris = m->mesh->triangles;
   if (m->scale.prod() < 0.0) {

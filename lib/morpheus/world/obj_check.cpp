@@ -103,7 +103,7 @@ std::string lineProblem(const std::string& line, int line_no, ObjState& s) {
   words >> key;
   if (key.empty() || key[0] == '#') return "";
   if (key == "v" || key == "vt" || key == "vn" || key == "vp") {
-    const std::string p = numbersProblem(key, words, line_no);
+    std::string p = numbersProblem(key, words, line_no);
     if (p.empty() && key != "vp") ++s.counts[key == "v" ? 0 : key == "vt" ? 1 : 2];
     return p;
   }
