@@ -89,6 +89,17 @@ Primitive poleAt(const std::string& name, const Vector3d& centre, double radius,
   return p;
 }
 
+// The lamp post mesh (meshes/lamp_post.glb) beside a crate: the coherence tests' world.
+WorldConfig lampPostAndCrate() {
+  WorldConfig cfg;
+  MeshPlacement post;
+  post.name = "lamp_post";
+  post.mesh = std::make_shared<const TriangleMesh>(loadMesh((kSourceDir / "meshes" / "lamp_post.glb").string(), "test"));
+  cfg.meshes.push_back(post);
+  cfg.primitives.push_back(boxAt("crate", Vector3d(0.9, 0.4, 0.3), Vector3d(0.4, 0.4, 0.6)));
+  return cfg;
+}
+
 // A one-sided square sheet of two triangles, side 2 h, in the plane through c with normal n.
 MeshPlacement sheet(const std::string& name, const Vector3d& c, const Vector3d& n, double h) {
   auto m = std::make_shared<TriangleMesh>();
@@ -499,12 +510,7 @@ output:
 TEST(WorldCoherence, SameClearanceAsAFreshQuery) {
   VehicleParams v;
   v.tool.contact.enabled = true;
-  WorldConfig cfg;
-  MeshPlacement post;
-  post.name = "lamp_post";
-  post.mesh = std::make_shared<const TriangleMesh>(loadMesh((kSourceDir / "meshes" / "lamp_post.glb").string(), "test"));
-  cfg.meshes.push_back(post);
-  cfg.primitives.push_back(boxAt("crate", Vector3d(0.9, 0.4, 0.3), Vector3d(0.4, 0.4, 0.6)));
+  WorldConfig cfg = lampPostAndCrate();
   cfg.primitives.push_back(planeAt("ground", Vector3d::Zero(), Vector3d::UnitZ()));
   World coherent(cfg, v), fresh(cfg, v);
   std::mt19937 rng(988);
@@ -552,12 +558,7 @@ TEST(WorldCoherence, SameClearanceAsAFreshQuery) {
 // so no later collision is missed; at any other state exactAt declines.
 TEST(WorldCoherence, CollisionWatchSharesItsExactClearance) {
   VehicleParams v;
-  WorldConfig cfg;
-  MeshPlacement post;
-  post.name = "lamp_post";
-  post.mesh = std::make_shared<const TriangleMesh>(loadMesh((kSourceDir / "meshes" / "lamp_post.glb").string(), "test"));
-  cfg.meshes.push_back(post);
-  cfg.primitives.push_back(boxAt("crate", Vector3d(0.9, 0.4, 0.3), Vector3d(0.4, 0.4, 0.6)));
+  WorldConfig cfg = lampPostAndCrate();
   World w(cfg, v), fresh(cfg, v);
   CollisionWatch watch;
   std::mt19937 rng(4242);

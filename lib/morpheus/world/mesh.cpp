@@ -32,12 +32,6 @@ namespace {
 
 // glTF is y-up: the meshes are written (x, y, z)_zup -> (x, z, -y)_gltf (docs/meshes.md), so a
 // glTF point (xg, yg, zg) is (xg, -zg, yg) in z-up. Other formats (obj, stl, ply) are taken as z-up.
-std::string lowerExtension(const std::string& file) {
-  std::string ext = std::filesystem::path(file).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
-
 bool isGltf(const std::string& file) {
   const std::string ext = lowerExtension(file);
   return ext == ".gltf" || ext == ".glb";

@@ -10,6 +10,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -70,16 +71,11 @@ bool readMeshFile(const std::string& path, std::vector<std::uint8_t>& bytes, std
   return true;
 }
 
-namespace {
-
-bool isMaterialLibrary(const char* file) {
-  const std::size_t n = std::strlen(file);
-  return n >= 4 && std::tolower(static_cast<unsigned char>(file[n - 1])) == 'l' &&
-         std::tolower(static_cast<unsigned char>(file[n - 2])) == 't' &&
-         std::tolower(static_cast<unsigned char>(file[n - 3])) == 'm' && file[n - 4] == '.';
+std::string lowerExtension(const std::string& file) {
+  std::string ext = std::filesystem::path(file).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
 }
-
-}  // namespace
 
 bool GuardedIOSystem::Exists(const char* file) const {
   struct stat st {};
@@ -105,7 +101,7 @@ Assimp::IOStream* GuardedIOSystem::Open(const char* file, const char* mode) {
   // An OBJ's material library is checked like every file (above) but not given to assimp: the
   // world uses geometry only, and assimp 5.2's MTL reader crashed on malformed bytes (fuzz_mesh).
   // Not found, assimp goes on without materials, as for a missing mtllib.
-  if (isMaterialLibrary(file)) return nullptr;
+  if (lowerExtension(file) == ".mtl") return nullptr;
   std::unique_ptr<std::uint8_t[]> owned(new std::uint8_t[bytes.empty() ? 1 : bytes.size()]);
   if (!bytes.empty()) std::memcpy(owned.get(), bytes.data(), bytes.size());
   return new Assimp::MemoryIOStream(owned.release(), bytes.size(), true);

@@ -27,6 +27,9 @@ bool readMeshFile(const std::string& path, std::vector<std::uint8_t>& bytes, std
 
 // assimp's file system with every open checked. The files refused are listed in `refused`
 // ("FILE: reason") so that the loader can name them even when assimp carries on without them.
+// A file name's extension in lower case, with its dot (".obj"; "" without one).
+std::string lowerExtension(const std::string& file);
+
 class GuardedIOSystem : public Assimp::DefaultIOSystem {
  public:
   bool Exists(const char* file) const override;
