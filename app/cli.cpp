@@ -11,6 +11,8 @@
 #include <system_error>
 
 #include "morpheus/io/output.hpp"
+#include "morpheus/io/yaml_reader.hpp"
+#include "morpheus/scenario/scenario.hpp"
 #include "morpheus/sim/simulation.hpp"
 
 namespace fs = std::filesystem;
@@ -105,7 +107,14 @@ bool makeOutputDir(const std::string& dir) {
   return true;
 }
 
-bool singleRunOptions(const Scenario& s, const std::string& out, volatile std::sig_atomic_t* stop, RunOptions& opt) {
+bool prepareSingleRun(const std::string& scenario, const std::vector<std::string>& sets, const std::string& out,
+                      volatile std::sig_atomic_t* stop, Scenario& s, RunOptions& opt) {
+  try {
+    s = loadScenario(scenario, sets);
+  } catch (const InputError& e) {
+    printError(e.what());
+    return false;
+  }
   opt.out_dir = !out.empty() ? out : !s.output.dir.empty() ? s.output.dir : "out/" + s.name;
   if (!makeOutputDir(opt.out_dir)) return false;
   opt.stop_signal = stop;

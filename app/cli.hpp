@@ -53,11 +53,13 @@ void installStopHandlers(void (*handler)(int));
 // Creates dir (and its parents); false, with the message printed, when it cannot.
 bool makeOutputDir(const std::string& dir);
 
-// A single run's directory and options (run and px4): out_dir is `out`, else the scenario's
-// output.dir, else out/<name>, created; stop_signal is `stop`; run_id the batch's MORPHEUS_RUN_ID
-// (summary.json echoes it, so a batch never takes an earlier run's summary). False, with the
-// message printed, when the directory cannot be made.
-bool singleRunOptions(const Scenario& s, const std::string& out, volatile std::sig_atomic_t* stop, RunOptions& opt);
+// A single run's scenario and options (run and px4): the scenario loaded with its --set values;
+// out_dir is `out`, else the scenario's output.dir, else out/<name>, created; stop_signal is
+// `stop`; run_id the batch's MORPHEUS_RUN_ID (summary.json echoes it, so a batch never takes an
+// earlier run's summary). False, with the message printed, on bad input or when the directory
+// cannot be made.
+bool prepareSingleRun(const std::string& scenario, const std::vector<std::string>& sets, const std::string& out,
+                      volatile std::sig_atomic_t* stop, Scenario& s, RunOptions& opt);
 
 // Writes path through its .partial file (io/output.hpp), so that a reader never sees half a file.
 void writeFileOrThrow(const std::string& path, const std::string& text);

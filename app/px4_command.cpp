@@ -78,14 +78,8 @@ int px4Command(int argc, char** argv) {
   if (done) return rc;
   a.link.ground_truth = !a.no_ground_truth;
   Scenario s;
-  try {
-    s = loadScenario(a.scenario, a.sets);
-  } catch (const InputError& e) {
-    printError(e.what());
-    return kExitBadInput;
-  }
   RunOptions opt;
-  if (!singleRunOptions(s, a.out, &g_stop_signal, opt)) return kExitBadInput;
+  if (!prepareSingleRun(a.scenario, a.sets, a.out, &g_stop_signal, s, opt)) return kExitBadInput;
   const std::string& dir = opt.out_dir;
   a.link.on_listening = [&](int port) {
     std::fprintf(stderr, "px4: listening on %s:%d (waiting up to %g s for the autopilot)\n", a.link.bind.c_str(), port,

@@ -76,14 +76,8 @@ int runCommand(int argc, char** argv) {
   if (done) return rc;
 
   Scenario s;
-  try {
-    s = loadScenario(scenario, sets);
-  } catch (const InputError& e) {
-    printError(e.what());
-    return kExitBadInput;
-  }
   RunOptions opt;
-  if (!singleRunOptions(s, out, &g_stop_signal, opt)) return kExitBadInput;
+  if (!prepareSingleRun(scenario, sets, out, &g_stop_signal, s, opt)) return kExitBadInput;
   const std::string& dir = opt.out_dir;
   opt.progress = !quiet && isatty(STDERR_FILENO);
   installStopHandlers(onStopSignal);
